@@ -1,0 +1,31 @@
+# The two commands of the README: `make demo` (the main job) and `make test` (the suite).
+# Each creates the virtual environment on first use and installs what it needs.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
+
+.PHONY: demo test lint bench clean
+
+$(VENV)/.core: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) -e .
+	touch $@
+
+$(VENV)/.dev: $(VENV)/.core
+	$(PIP) -e ".[dev]"
+	touch $@
+
+demo: $(VENV)/.core
+	$(PY) -m hqp_env.demo
+
+test: $(VENV)/.dev
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+	$(PY) -m pytest
+
+bench: $(VENV)/.core
+	$(PY) benchmarks/control_step.py
+
+clean:
+	rm -rf $(VENV)

@@ -1,0 +1,193 @@
+r"""The paper's controller: Table I's two stacks and the S1/S2 state machine.
+
+Stage S1 (forming, no payload)::
+
+    level 1: min ||J_f J_x u + λ_f (d - d*)||²  s.t. individual avoidance
+    hard:    J_lim u <= ω_lim
+
+Stage S2 (carrying)::
+
+    level 1: min ||J_f J_x u + λ_f (d - d*)||²
+    level 2: min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||²  s.t. team avoidance
+    hard:    J_lim u <= ω_lim
+
+u is the minimum-norm optimum of the last level. The controller starts in S1 (unless told
+otherwise), switches to S2 when ||d - d*|| < ``carry_threshold`` and back to S1 when
+||d - d*|| > ``reform_threshold``. If the solver fails, the safe command u = 0 (stop, always
+within the wheel limits) is returned and ``ControlOutput.fallback`` is set.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from hqp_env.hqp import HQPResult, HQPSolver, Level
+from hqp_env.kinematics import offset_points, stacked_offset_jacobian
+from hqp_env.params import ControllerParams
+from hqp_env.tasks import (
+    FormationTask,
+    NavigationTask,
+    Proximity,
+    individual_avoidance,
+    team_avoidance,
+    wheel_limit_constraints,
+)
+
+__all__ = ["ControlOutput", "Stage", "TransportController"]
+
+
+class Stage(enum.Enum):
+    """Behaviour state of Table I."""
+
+    FORMING = "S1"
+    CARRYING = "S2"
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One control step's command and diagnostics.
+
+    Attributes:
+        commands: (v, ω) per robot [m/s, rad/s], shape (n, 2).
+        stage: the stage whose stack produced the command.
+        formation_error: ||d - d*|| [m] at the step's state.
+        result: the HQP's result (status, per-level residuals, violations, active rows).
+        fallback: True when the solver failed and the safe zero command was returned.
+    """
+
+    commands: np.ndarray
+    stage: Stage
+    formation_error: float
+    result: HQPResult
+    fallback: bool
+
+
+class TransportController:
+    """The HQP controller for n robots carrying a payload pinned at their offset points.
+
+    Args:
+        shape: desired offset-point positions q_i in the formation frame [m], shape (n, 2).
+        heading_weights: a_i defining the heading point, shape (n,), summing to 1, not all 1/n.
+        params: geometry, limits, gains, safety distances and switching thresholds.
+        edges: formation edge set, ``"complete"`` (paper), ``"minimal"`` (2n - 3 edges) or
+            explicit pairs.
+        stage: the starting stage (S1 by default; S2 when the payload starts mounted).
+
+    Raises:
+        ValueError: for an invalid shape, weights or edge set (see the tasks).
+    """
+
+    def __init__(
+        self,
+        shape: np.ndarray | Sequence[Sequence[float]],
+        heading_weights: np.ndarray | Sequence[float],
+        params: ControllerParams | None = None,
+        edges: Literal["complete", "minimal"] | Sequence[Sequence[int]] = "complete",
+        stage: Stage = Stage.FORMING,
+    ) -> None:
+        self.params = params if params is not None else ControllerParams()
+        self.formation = FormationTask(shape, edges)
+        self.navigation = NavigationTask(heading_weights, self.formation.shape)
+        self.n = self.formation.n
+        p = self.params
+        self.wheel_limits = wheel_limit_constraints(
+            self.n, p.wheel_radius, p.track_width, p.wheel_speed_min, p.wheel_speed_max
+        )
+        if p.team_safety_distance is None:
+            q = self.formation.shape
+            radius = float(np.linalg.norm(q - q.mean(axis=0), axis=1).max())
+            self.team_safety_distance = radius + p.individual_safety_distance
+        else:
+            self.team_safety_distance = p.team_safety_distance
+        self.solver = HQPSolver()
+        self.stage = stage
+
+    def reset(self, stage: Stage = Stage.FORMING) -> None:
+        """Return to ``stage`` (S1 by default), as at the start of a mission."""
+        self.stage = stage
+
+    def step(
+        self,
+        poses: np.ndarray,
+        goal: np.ndarray | Sequence[float],
+        individual: Proximity | None = None,
+        team: Proximity | None = None,
+    ) -> ControlOutput:
+        """Update the stage and compute the commands for the current state.
+
+        Args:
+            poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
+            goal: formation pose to reach (x, y, ψ) [m, m, rad] (used in S2).
+            individual: obstacles sensed from each robot's offset point (S1).
+            team: obstacles sensed from the centroid (S2).
+
+        Returns:
+            The commands and diagnostics; see :class:`ControlOutput`.
+
+        Raises:
+            ValueError: for poses or goal of the wrong shape or with non-finite values.
+        """
+        poses, goal = self._checked_state(poses, goal)
+        points = offset_points(poses, self.params.offset_length)
+        jx = stacked_offset_jacobian(poses[:, 2], self.params.offset_length)
+        formation_jacobian, formation_error = self.formation.evaluate(points)
+        error_norm = float(np.linalg.norm(formation_error))
+        self._switch_stage(error_norm)
+        p = self.params
+        formation_level = Level(A=formation_jacobian @ jx, b=-p.formation_gain * formation_error)
+        if self.stage is Stage.FORMING:
+            if individual is not None and len(individual):
+                C, d = individual_avoidance(
+                    self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
+                )
+                formation_level = Level(formation_level.A, formation_level.b, C @ jx, d)
+            levels = [formation_level]
+        else:
+            levels = [formation_level, self._navigation_level(points, jx, goal, team)]
+        result = self.solver.solve(levels, *self.wheel_limits)
+        if result.success:
+            commands = result.x.reshape(self.n, 2)
+        else:
+            commands = np.zeros((self.n, 2))
+        return ControlOutput(commands, self.stage, error_norm, result, not result.success)
+
+    def _navigation_level(
+        self, points: np.ndarray, jx: np.ndarray, goal: np.ndarray, team: Proximity | None
+    ) -> Level:
+        p = self.params
+        jacobian, error = self.navigation.evaluate(points, goal)
+        gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
+        if team is None or not len(team):
+            return Level(A=jacobian @ jx, b=-gains * error)
+        C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
+        return Level(A=jacobian @ jx, b=-gains * error, C=C @ jx, d=d)
+
+    def _switch_stage(self, error_norm: float) -> None:
+        if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:
+            self.stage = Stage.CARRYING
+        elif self.stage is Stage.CARRYING and error_norm > self.params.reform_threshold:
+            self.stage = Stage.FORMING
+
+    def _checked_state(
+        self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        poses = np.asarray(poses, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        if poses.shape != (self.n, 3):
+            raise ValueError(
+                f"poses must have shape ({self.n}, 3) for the {self.n} robots of the shape, "
+                f"got {poses.shape}"
+            )
+        if goal.shape != (3,):
+            raise ValueError(f"goal must be a formation pose (x, y, psi), got shape {goal.shape}")
+        if not np.isfinite(poses).all():
+            bad = np.argwhere(~np.isfinite(poses))[0]
+            raise ValueError(f"poses[{bad[0]}] is not finite: {poses[bad[0]].tolist()}")
+        if not np.isfinite(goal).all():
+            raise ValueError(f"goal is not finite: {goal.tolist()}")
+        return poses, goal

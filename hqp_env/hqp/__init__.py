@@ -1,0 +1,16 @@
+"""A general hierarchical QP solver on piqp: ``solve_hqp(levels, G, h)``."""
+
+from hqp_env.hqp.piqp_backend import PiqpBackend
+from hqp_env.hqp.problem import Level
+from hqp_env.hqp.result import HQPResult, HQPStatus, LevelReport
+from hqp_env.hqp.solver import HQPSolver, solve_hqp
+
+__all__ = [
+    "HQPResult",
+    "HQPSolver",
+    "HQPStatus",
+    "Level",
+    "LevelReport",
+    "PiqpBackend",
+    "solve_hqp",
+]

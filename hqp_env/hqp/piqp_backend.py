@@ -1,0 +1,139 @@
+"""The one adapter to piqp: dense QPs, with a solver kept per problem shape and reused.
+
+Every quirk of the backend lives here: piqp's objective is ½ zᵀPz + qᵀz, its inequalities are
+two-sided (we pass only the upper side), and its dense solver is set up once per shape and then
+updated in place, which saves its allocations when the same shape comes back every control
+step.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import piqp
+
+__all__ = ["PiqpBackend", "QPSolution", "QPSolveError"]
+
+
+class QPSolveError(RuntimeError):
+    """piqp did not solve a QP; ``infeasible`` tells a primal infeasibility from other failures."""
+
+    def __init__(self, status: piqp.Status) -> None:
+        super().__init__(f"piqp returned {status.name}")
+        self.status = status
+        self.infeasible = status == piqp.PIQP_PRIMAL_INFEASIBLE
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """A solved QP: the minimiser and piqp's iteration count."""
+
+    x: np.ndarray
+    iterations: int
+
+
+class PiqpBackend:
+    """Solves min ½ zᵀPz + qᵀz s.t. G z <= h with piqp's dense interior-point solver.
+
+    Args:
+        eps_abs: piqp's absolute tolerance on the primal and dual residuals.
+        eps_rel: piqp's relative tolerance on the primal and dual residuals.
+        eps_gap_abs: piqp's absolute tolerance on the duality gap.
+        eps_gap_rel: piqp's relative tolerance on the duality gap. Degenerate QPs (a zero
+            Hessian block, as in the violation stage) stall piqp's gap near 1e-9 of the
+            objective, so it is looser than the residual tolerances; 1e-7 of the objective
+            moves a residual norm by about 5e-8 of itself.
+        max_iter: piqp's iteration limit for one QP.
+        preconditioner_iter: piqp's Ruiz equilibration passes. Off by default: the QPs here are
+            small and already scaled, and equilibration of a row whose slack is a few
+            ``KEEP_SLACK`` (a free direction pinned by the levels above) drives piqp's
+            multipliers to 1e10 and stops it converging, where the unscaled problem takes a
+            handful of iterations.
+        max_cached_shapes: how many (variables, rows) shapes keep a set-up solver.
+
+    Attributes:
+        solve_seconds: wall time spent inside piqp's update, setup and solve calls [s],
+            accumulated over the backend's life (for benchmarks; reset it freely).
+        solve_count: number of QPs solved.
+    """
+
+    def __init__(
+        self,
+        eps_abs: float = 1e-9,
+        eps_rel: float = 1e-10,
+        eps_gap_abs: float = 1e-9,
+        eps_gap_rel: float = 1e-9,
+        max_iter: int = 200,
+        preconditioner_iter: int = 0,
+        max_cached_shapes: int = 64,
+    ) -> None:
+        self._settings = {
+            "eps_abs": eps_abs,
+            "eps_rel": eps_rel,
+            "eps_duality_gap_abs": eps_gap_abs,
+            "eps_duality_gap_rel": eps_gap_rel,
+            "max_iter": max_iter,
+            "preconditioner_iter": preconditioner_iter,
+        }
+        self._max_cached = max_cached_shapes
+        self.kkt_primal_tol = 5e-8
+        self.kkt_dual_tol = 1e-8
+        self.kkt_complementarity_tol = 1e-12
+        self._solvers: dict[tuple[int, int], piqp.DenseSolver] = {}
+        self.solve_seconds = 0.0
+        self.solve_count = 0
+
+    def solve(self, P: np.ndarray, q: np.ndarray, G: np.ndarray, h: np.ndarray) -> QPSolution:
+        """Solve one QP; G may have zero rows.
+
+        Raises:
+            QPSolveError: if piqp does not return a solution.
+        """
+        key = (P.shape[0], G.shape[0])
+        solver = self._solvers.get(key)
+        start = time.perf_counter()
+        if solver is None:
+            solver = self._new_solver()
+            if G.shape[0]:
+                solver.setup(P, q, None, None, G, None, h)
+            else:
+                solver.setup(P, q)
+            if len(self._solvers) < self._max_cached:
+                self._solvers[key] = solver
+        elif G.shape[0]:
+            solver.update(P=P, c=q, G=G, h_u=h)
+        else:
+            solver.update(P=P, c=q)
+        status = solver.solve()
+        self.solve_seconds += time.perf_counter() - start
+        self.solve_count += 1
+        result = solver.result
+        if status != piqp.PIQP_SOLVED and not self._converged_without_gap(status, result.info, q):
+            raise QPSolveError(status)
+        return QPSolution(result.x.copy(), int(result.info.iter))
+
+    def _converged_without_gap(self, status: piqp.Status, info: piqp.Info, q: np.ndarray) -> bool:
+        """Whether an iteration-limited solve meets the KKT conditions all the same.
+
+        On a degenerate QP (more active rows than free directions, a feasible set a few
+        ``KEEP_SLACK`` wide) piqp's multipliers grow to 1e8 and its duality gap, which
+        multiplies them by the residual round-off, stalls far above its tolerance, although
+        the iterate is primal feasible (to ``kkt_primal_tol``), stationary (to
+        ``kkt_dual_tol`` relative to the cost gradient) and complementary (μ ≈ 0). Such an
+        iterate is accepted: it is the exact optimum of a problem perturbed by its residuals.
+        """
+        gradient_scale = 1.0 + float(np.abs(q).max(initial=0.0))
+        return (
+            status == piqp.PIQP_MAX_ITER_REACHED
+            and info.primal_res <= self.kkt_primal_tol
+            and info.dual_res <= self.kkt_dual_tol * gradient_scale
+            and info.mu <= self.kkt_complementarity_tol
+        )
+
+    def _new_solver(self) -> piqp.DenseSolver:
+        solver = piqp.DenseSolver()
+        for name, value in self._settings.items():
+            setattr(solver.settings, name, value)
+        return solver

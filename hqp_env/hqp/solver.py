@@ -1,0 +1,322 @@
+r"""Hierarchical QP with soft inequalities, solved level by level in the null space above.
+
+Levels k = 1..K, in priority order, each "minimise ||A_k x - b_k||² subject to C_k x <= d_k"
+(paper eq. 23), and hard constraints G x <= h at every level (method.md section 6). Level k
+works on the set the levels above leave:
+
+.. math::
+    x = \bar x + N z, \qquad C_S x \le d_S, \qquad G x \le h,
+
+where \bar x is the optimum so far, the columns of N (orthonormal) span the directions that
+keep every objective above (A_j x = A_j \bar x, exact even for rank-deficient A_j) and C_S
+are the inequalities above that hold. Within the level, first the least-squares violation
+
+.. math:: w^*_k = \arg\min_{z, w} \|w\|^2 \;\text{s.t.}\; C_k x - w \le d_k
+
+is settled (zero whenever the inequalities can hold). w* is unique and every minimiser has
+C_i x = d_i + w*_i on each violated row, so those rows join the equalities (N shrinks to their
+null space) and the rows that hold join C_S: this is C_k x <= d_k + w*_k of method.md, without
+the degenerate, zero-width inequality sets that stall an interior-point solver. Then
+||A_k x - b_k||² is minimised. So an inequality never gives way to the objective of its own
+level, and an infeasible one degrades to its least-squares violation. After the last level a
+final stage picks the minimum-norm x among all optima (the paper's pseudo-inverse).
+
+Closed form first: the unconstrained least-squares step z = (A_k N)^+ (b_k - A_k \bar x) (the
+minimum-norm choice) is the level's exact optimum whenever it satisfies every kept inequality
+and the level's own, since the constrained optimum cannot do better. piqp is called only when
+it does not; without active inequalities the result is exactly the paper's pseudo-inverse
+cascade.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
+from hqp_env.hqp.problem import Level, validated_problem
+from hqp_env.hqp.result import HQPResult, HQPStatus, LevelReport
+
+__all__ = ["HQPSolver", "solve_hqp"]
+
+#: An inequality row with C x - d <= this holds.
+FEASIBILITY_TOL = 1e-9
+#: A row within this of its bound is reported active.
+ACTIVE_TOL = 1e-7
+#: Singular values below this fraction of a level's largest entry are zero (rank decisions).
+RANK_TOL = 1e-10
+#: A kept row whose largest entry in the free coordinates is below this fraction of the largest
+#: constraint entry cannot be changed by the level any more.
+ZERO_ROW_TOL = 1e-10
+#: Least slack [units of d] a level gets on every bound kept from above: a set narrower than
+#: piqp's tolerance stalls it.
+KEEP_SLACK = 1e-8
+
+
+class _Descent:
+    """What the levels solved so far leave to the next: a point, free directions, inequalities.
+
+    Attributes:
+        x: optimum of the levels so far.
+        basis: orthonormal N (n_x, r) of the directions that keep their optima; ``None``
+            while every direction is free (N = I).
+        C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
+        feasible: whether x satisfies C x <= d (to the solver's tolerance).
+        tolerated: max(d, C x) once x comes from piqp, else d: a closed-form step is taken
+            when it exceeds no bound by more than x already does (piqp's round-off).
+    """
+
+    def __init__(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> None:
+        self.x = np.zeros(n_x)
+        self.basis: np.ndarray | None = None
+        self.C = np.zeros((0, n_x)) if G is None else G
+        self.d = np.zeros(0) if h is None else h
+        self.tolerated = self.d
+        self.feasible = bool(np.all(self.d >= -FEASIBILITY_TOL))
+
+    def move_to_solution(self, x: np.ndarray) -> None:
+        """Take a point solved by piqp, which satisfies the kept rows to its tolerance."""
+        self.x, self.feasible = x, True
+        self.tolerated = np.maximum(self.d, self.C @ x)
+
+    @property
+    def free_dimension(self) -> int:
+        return self.x.shape[0] if self.basis is None else self.basis.shape[1]
+
+    def project(self, matrix: np.ndarray) -> np.ndarray:
+        return matrix if self.basis is None else matrix @ self.basis
+
+    def point(self, z: np.ndarray) -> np.ndarray:
+        return self.x + (z if self.basis is None else self.basis @ z)
+
+    def admits(self, x: np.ndarray) -> bool:
+        return bool(np.all(self.C @ x <= self.tolerated + FEASIBILITY_TOL))
+
+    def restricted(
+        self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Inequalities in the free coordinates z, (C N, d - C x), for a QP in z.
+
+        The kept rows, preceded by the level's own rows ``C_own x <= d_own`` if given (they
+        must hold at x). Once x is feasible, every slack is raised to at least ``KEEP_SLACK``
+        and rows that no free direction can change are left out: rows active at x would
+        otherwise leave piqp sets narrower than its tolerance, where its multipliers blow up
+        and it does not converge. So each level may exceed a bound by at most ``KEEP_SLACK``
+        more than the level above: K levels keep every bound to (K + 1) * KEEP_SLACK.
+        """
+        C_all, d_all = self.C, self.d
+        if C_own is not None:
+            C_all, d_all = np.vstack((C_own, C_all)), np.concatenate((d_own, d_all))
+        C, slack = self.project(C_all), d_all - C_all @ self.x
+        if not self.feasible:
+            return C, slack
+        scale = 1.0 + np.abs(C_all).max(initial=0.0)
+        movable = np.abs(C).max(axis=1, initial=0.0) > ZERO_ROW_TOL * scale
+        return C[movable], np.maximum(slack[movable], KEEP_SLACK)
+
+    def narrow(self, kernel: np.ndarray) -> None:
+        """Keep only the free directions N @ kernel."""
+        self.basis = kernel if self.basis is None else self.basis @ kernel
+
+    def keep(self, C: np.ndarray, d: np.ndarray) -> None:
+        self.C = np.vstack((self.C, C))
+        self.d = np.concatenate((self.d, d))
+        self.tolerated = np.concatenate((self.tolerated, d))
+
+
+class _LeastSquaresStep:
+    """min ||A (x̄ + N z) - b|| in closed form: the minimum-norm z and null(A N), by SVD.
+
+    Singular values below ``RANK_TOL`` times the largest entry of A count as zero, so a level
+    whose rows all lie in the span of the levels above gets rank 0 rather than an inverted
+    round-off.
+    """
+
+    def __init__(self, descent: _Descent, A: np.ndarray, b: np.ndarray) -> None:
+        self.M = descent.project(A)
+        self.c = b - A @ descent.x
+        U, s, Vt = np.linalg.svd(self.M)
+        rank = int(np.count_nonzero(s > RANK_TOL * np.abs(A).max()))
+        self.z = Vt[:rank].T @ ((U[:, :rank].T @ self.c) / s[:rank])
+        self.kernel = Vt[rank:].T
+
+
+def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
+    """Orthonormal basis of null(M), singular values below ``RANK_TOL * scale`` taken as 0."""
+    _, s, Vt = np.linalg.svd(M)
+    return Vt[int(np.count_nonzero(s > RANK_TOL * scale)) :].T
+
+
+class HQPSolver:
+    """Solves hierarchical QPs; keeps piqp set up across calls whose shapes repeat.
+
+    Args:
+        backend: the piqp adapter (a new one by default); its ``solve_seconds`` tells the time
+            spent inside piqp.
+    """
+
+    def __init__(self, backend: PiqpBackend | None = None) -> None:
+        self.backend = backend if backend is not None else PiqpBackend()
+
+    def solve(
+        self,
+        levels: Sequence[Level],
+        G: np.ndarray | None = None,
+        h: np.ndarray | None = None,
+    ) -> HQPResult:
+        """Solve the levels in priority order under the hard constraints G x <= h.
+
+        Never raises for a solver failure: the result's status says what happened and x is
+        NaN. Raises ValueError for malformed input.
+        """
+        checked, G, h, n_x = validated_problem(levels, G, h)
+        descent = _Descent(n_x, G, h)
+        violations: list[np.ndarray] = []
+        iterations: list[int] = []
+        try:
+            for level in checked:
+                w, spent = self._solve_level(descent, level.A, level.b, level.C, level.d)
+                violations.append(w)
+                iterations.append(spent)
+            minimum_norm_iterations = 0
+            if descent.free_dimension:
+                _, minimum_norm_iterations = self._solve_level(
+                    descent, np.eye(n_x), np.zeros(n_x), None, None
+                )
+        except QPSolveError as failure:
+            stage = f"level {len(violations)}" if len(violations) < len(checked) else "min-norm"
+            status = HQPStatus.INFEASIBLE if failure.infeasible else HQPStatus.FAILED
+            return HQPResult(
+                x=np.full(n_x, np.nan),
+                status=status,
+                levels=(),
+                active_hard=np.zeros(0, dtype=np.intp),
+                message=f"{stage}: {failure}",
+            )
+        x = descent.x
+        reports = tuple(
+            _report(level, x, w, spent)
+            for level, w, spent in zip(checked, violations, iterations, strict=True)
+        )
+        active_hard = (
+            np.zeros(0, dtype=np.intp) if G is None else np.flatnonzero(G @ x >= h - ACTIVE_TOL)
+        )
+        return HQPResult(x, HQPStatus.SOLVED, reports, active_hard, minimum_norm_iterations)
+
+    def _solve_level(
+        self,
+        descent: _Descent,
+        A: np.ndarray | None,
+        b: np.ndarray | None,
+        C: np.ndarray | None,
+        d: np.ndarray | None,
+    ) -> tuple[np.ndarray, int]:
+        """Solve one level, update ``descent``; return the violation w* and piqp iterations."""
+        w = np.zeros(0 if C is None else C.shape[0])
+        spent = 0
+        step = None
+        if descent.free_dimension and A is not None:
+            step = _LeastSquaresStep(descent, A, b)
+            if self._accept_closed_form(descent, step, C, d):
+                return w, spent
+        if C is not None and not (
+            descent.feasible and np.all(C @ descent.x <= d + FEASIBILITY_TOL)
+        ):
+            w, spent = self._settle_violation(descent, C, d)
+            holding = w == 0.0
+            C, d = C[holding], d[holding]
+            step = None
+            if descent.free_dimension and A is not None:
+                step = _LeastSquaresStep(descent, A, b)
+                if self._accept_closed_form(descent, step, C, d):
+                    return w, spent
+        if step is not None:
+            C_rows, d_rows = descent.restricted(C, d)
+            M = step.M
+            solution = self.backend.solve(M.T @ M, -(M.T @ step.c), C_rows, d_rows)
+            spent += solution.iterations
+            descent.move_to_solution(descent.point(solution.x))
+            descent.narrow(step.kernel)
+        if C is not None:
+            descent.keep(C, d)
+        return w, spent
+
+    @staticmethod
+    def _accept_closed_form(
+        descent: _Descent, step: _LeastSquaresStep, C: np.ndarray | None, d: np.ndarray | None
+    ) -> bool:
+        """Take the least-squares step if it satisfies every inequality; tell whether it did."""
+        x = descent.point(step.z)
+        if not descent.admits(x) or (C is not None and np.any(C @ x > d + FEASIBILITY_TOL)):
+            return False
+        descent.x = x
+        descent.narrow(step.kernel)
+        if C is not None:
+            descent.keep(C, d)
+        return True
+
+    def _settle_violation(
+        self, descent: _Descent, C: np.ndarray, d: np.ndarray
+    ) -> tuple[np.ndarray, int]:
+        """Move to a point of least violation of C x <= d; fix the violated rows as equalities.
+
+        Solves min ||w||² over (z, w) s.t. C (x̄ + N z) - w <= d and the kept rows. Returns
+        w* and the piqp iterations.
+        """
+        C_own, d_own = descent.project(C), d - C @ descent.x
+        C_kept, d_kept = descent.restricted()
+        r, m = C_own.shape[1], C_own.shape[0]
+        P = np.zeros((r + m, r + m))
+        P[r:, r:] = np.eye(m)
+        G = np.block([[C_own, -np.eye(m)], [C_kept, np.zeros((C_kept.shape[0], m))]])
+        solution = self.backend.solve(P, np.zeros(r + m), G, np.concatenate((d_own, d_kept)))
+        descent.move_to_solution(descent.point(solution.x[:r]))
+        w = _violation(C @ descent.x - d)
+        violated = w > 0.0
+        if violated.any():
+            descent.narrow(_null_space(descent.project(C[violated]), float(np.abs(C).max())))
+        return w, solution.iterations
+
+
+def _violation(excess: np.ndarray) -> np.ndarray:
+    """Elementwise max(excess, 0), with excesses within the feasibility tolerance set to 0."""
+    return np.where(excess > FEASIBILITY_TOL, excess, 0.0)
+
+
+def _report(level: Level, x: np.ndarray, w: np.ndarray, iterations: int) -> LevelReport:
+    residual = 0.0 if level.A is None else float(np.linalg.norm(level.A @ x - level.b))
+    if level.C is None:
+        active = np.zeros(0, dtype=np.intp)
+    else:
+        active = np.flatnonzero(level.C @ x >= level.d + w - ACTIVE_TOL)
+    return LevelReport(residual, float(np.linalg.norm(w)), active, iterations)
+
+
+def solve_hqp(
+    levels: Sequence[Level],
+    G: np.ndarray | None = None,
+    h: np.ndarray | None = None,
+    *,
+    solver: HQPSolver | None = None,
+) -> HQPResult:
+    """Solve a hierarchical QP (see the module docstring for the exact semantics).
+
+    Args:
+        levels: ordered sequence of :class:`Level`, highest priority first. Any number.
+        G: hard constraint matrix, shape (k, n_x), enforced at every level.
+        h: hard constraint bound, shape (k,).
+        solver: reuse this solver (and its piqp set-ups) across calls; a new one by default.
+
+    Returns:
+        An :class:`HQPResult`; check ``result.success`` before using ``result.x``.
+
+    Example:
+        >>> import numpy as np
+        >>> from hqp_env.hqp import Level, solve_hqp
+        >>> top = Level(A=np.array([[1.0, 1.0]]), b=np.array([2.0]))
+        >>> low = Level(A=np.array([[1.0, 0.0]]), b=np.array([3.0]))
+        >>> solve_hqp([top, low]).x.round(6).tolist()
+        [3.0, -1.0]
+    """
+    return (solver if solver is not None else HQPSolver()).solve(levels, G, h)

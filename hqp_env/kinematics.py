@@ -1,0 +1,68 @@
+r"""Unicycle kinematics of the offset point and of the wheels (method.md sections 1 and 5).
+
+Conventions: a pose is (x, y, θ) of the robot centre [m, m, rad]; a command is u = (v, ω)
+[m/s, rad/s]; arrays of n robots have shape (n, 3) and (n, 2), and a stacked command vector is
+u = (v_1, ω_1, ..., v_n, ω_n). The offset point is
+
+.. math:: p_i = (x_i + l \cos θ_i,\; y_i + l \sin θ_i), \qquad \dot p_i = B(θ_i) u_i,
+          \quad B(θ) = \begin{pmatrix} \cos θ & -l \sin θ \\ \sin θ & l \cos θ \end{pmatrix}.
+
+Wheel speeds, with b the full track and r the wheel radius:
+ω_l = (v - b ω / 2) / r and ω_r = (v + b ω / 2) / r.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "offset_jacobian_blocks",
+    "offset_points",
+    "stacked_offset_jacobian",
+    "unicycle_from_wheel_speeds",
+    "wheel_speeds",
+]
+
+
+def offset_points(poses: np.ndarray, offset_length: float) -> np.ndarray:
+    """Offset points p_i [m], shape (n, 2), of robot poses of shape (n, 3), eq. (4)."""
+    theta = poses[:, 2]
+    return poses[:, :2] + offset_length * np.column_stack((np.cos(theta), np.sin(theta)))
+
+
+def offset_jacobian_blocks(theta: np.ndarray, offset_length: float) -> np.ndarray:
+    """The blocks B(θ_i) of eq. (5), shape (n, 2, 2): ṗ_i = B(θ_i) (v_i, ω_i)."""
+    c, s = np.cos(theta), np.sin(theta)
+    blocks = np.empty((theta.shape[0], 2, 2))
+    blocks[:, 0, 0] = c
+    blocks[:, 0, 1] = -offset_length * s
+    blocks[:, 1, 0] = s
+    blocks[:, 1, 1] = offset_length * c
+    return blocks
+
+
+def stacked_offset_jacobian(theta: np.ndarray, offset_length: float) -> np.ndarray:
+    """J_x = blockdiag(B(θ_1), ..., B(θ_n)), shape (2n, 2n), eq. (6): (ṗ_1, ..., ṗ_n) = J_x u."""
+    n = theta.shape[0]
+    blocks = offset_jacobian_blocks(theta, offset_length)
+    jx = np.zeros((n, 2, n, 2))
+    index = np.arange(n)
+    jx[index, :, index, :] = blocks
+    return jx.reshape(2 * n, 2 * n)
+
+
+def wheel_speeds(commands: np.ndarray, wheel_radius: float, track_width: float) -> np.ndarray:
+    """Wheel angular speeds (ω_l, ω_r) [rad/s], shape (n, 2), of commands (v, ω), eq. (21)."""
+    v, omega = commands[:, 0], commands[:, 1]
+    half_turn = 0.5 * track_width * omega
+    return np.column_stack((v - half_turn, v + half_turn)) / wheel_radius
+
+
+def unicycle_from_wheel_speeds(
+    wheels: np.ndarray, wheel_radius: float, track_width: float
+) -> np.ndarray:
+    """Commands (v, ω) [m/s, rad/s], shape (n, 2), of wheel speeds (ω_l, ω_r): eq. (21) inverted."""
+    left, right = wheels[:, 0], wheels[:, 1]
+    return np.column_stack(
+        (0.5 * wheel_radius * (left + right), wheel_radius * (right - left) / track_width)
+    )

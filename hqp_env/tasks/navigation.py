@@ -1,0 +1,106 @@
+r"""Centroid and heading navigation (paper eqs. 11-16, method.md section 3).
+
+With weights a_i (Σ a_i = 1, not all 1/n), w_i = a_i - 1/n, S = Σ w_i p_i and
+
+.. math:: p_c = \frac1n \sum p_i, \qquad θ_c = \operatorname{atan2}(S_y, S_x),
+          \qquad \frac{∂θ_c}{∂(x_j, y_j)} = \frac{w_j}{S_x^2 + S_y^2} (-S_y, S_x).
+
+Formation-frame convention (*ours*, method.md section 3): the frame's origin is the centroid and
+its yaw is ψ = θ_c - θ_0, θ_0 being θ_c of the desired shape. Goals are formation poses
+(x, y, ψ) [m, m, rad]; the heading error is wrapped to (-π, π].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["NavigationTask", "wrap_angle"]
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
+    """Wrap an angle [rad] to (-π, π]."""
+    return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
+
+
+class NavigationTask:
+    """Navigation of the formation pose (centroid and heading) to a goal pose.
+
+    Args:
+        heading_weights: a_i, shape (n,), summing to 1 and not all equal to 1/n.
+        reference_shape: desired offset-point positions q_i [m], shape (n, 2), whose heading
+            θ_0 defines ψ = 0.
+
+    Raises:
+        ValueError: if the weights do not sum to 1, are all 1/n (the heading is then
+            undefined), or do not match the shape, or if the weights give the shape no heading.
+    """
+
+    def __init__(
+        self,
+        heading_weights: np.ndarray | Sequence[float],
+        reference_shape: np.ndarray | Sequence[Sequence[float]],
+    ) -> None:
+        a = np.asarray(heading_weights, dtype=float)
+        q = np.asarray(reference_shape, dtype=float)
+        if a.ndim != 1 or q.ndim != 2 or q.shape != (a.shape[0], 2):
+            raise ValueError(
+                f"heading_weights (shape {a.shape}) must give one weight per shape point "
+                f"(shape {q.shape})"
+            )
+        n = a.shape[0]
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"heading_weights must be finite, got {a.tolist()}")
+        if abs(a.sum() - 1.0) > 1e-9:
+            raise ValueError(
+                f"heading_weights must sum to 1, got sum {a.sum():.12g}; divide them by their sum"
+            )
+        self.n = n
+        self.heading_weights = a
+        self._w = a - 1.0 / n
+        if np.abs(self._w).max() < 1e-9:
+            raise ValueError(
+                "heading_weights are all 1/n, so the heading point is the centroid and the "
+                "heading is undefined; weight the robots at the front more (e.g. a_1 = a_2 = 1/2)"
+            )
+        s = self._w @ q
+        if np.hypot(s[0], s[1]) < 1e-9:
+            raise ValueError(
+                "with these heading_weights the heading point coincides with the centroid of "
+                "the shape, so the heading is undefined; choose weights of robots on one side"
+            )
+        self.reference_heading = float(np.arctan2(s[1], s[0]))
+        self._jacobian = np.zeros((3, 2 * n))
+        self._jacobian[0, 0::2] = 1.0 / n
+        self._jacobian[1, 1::2] = 1.0 / n
+
+    def formation_pose(self, points: np.ndarray) -> np.ndarray:
+        """Formation pose (x_c, y_c, ψ) [m, m, rad] of offset points of shape (n, 2)."""
+        centroid = points.mean(axis=0)
+        s = self._w @ points
+        psi = wrap_angle(np.arctan2(s[1], s[0]) - self.reference_heading)
+        return np.array([centroid[0], centroid[1], psi])
+
+    def evaluate(self, points: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobian and error of the task.
+
+        Args:
+            points: offset points p_i [m], shape (n, 2).
+            goal: formation pose to reach (x_d, y_d, ψ_d) [m, m, rad].
+
+        Returns:
+            ``(J_n, e)``: J_n of shape (3, 2n) with (ṗ_c, θ̇_c) = J_n ṗ, and
+            e = (p_c - p_d, wrap(ψ - ψ_d)), shape (3,). Where S = 0 (the heading is undefined)
+            the heading row is zero.
+        """
+        s = self._w @ points
+        s_sq = s[0] * s[0] + s[1] * s[1]
+        jacobian = self._jacobian.copy()
+        if s_sq > 1e-18:
+            jacobian[2, 0::2] = -self._w * (s[1] / s_sq)
+            jacobian[2, 1::2] = self._w * (s[0] / s_sq)
+        centroid = points.mean(axis=0)
+        heading_error = wrap_angle(np.arctan2(s[1], s[0]) - self.reference_heading - goal[2])
+        error = np.array([centroid[0] - goal[0], centroid[1] - goal[1], heading_error])
+        return jacobian, error

@@ -1,0 +1,82 @@
+r"""Individual and team obstacle avoidance (paper eqs. 17-20, method.md section 4).
+
+A sensed obstacle is given by its closest point to a query point, the signed distance d_o
+(negative inside the obstacle) and the unit normal n_o, the direction in which the distance
+grows (the gradient of the signed distance; outside an obstacle n_o = (p - p_o) / d_o). With
+it, ḋ_o = n_o^T ṗ for the query point, and the damped inequality
+ḋ_o >= -λ_o (d_o - d_s) keeps the distance above the safety distance d_s. The normal keeps the
+row well defined inside the obstacle and on its boundary.
+
+- Individual: the query point is robot i's offset point p_i; the row acts on ṗ_i.
+- Team: the query point is the centroid p_c; ṗ_c = (1/n) Σ ṗ_i.
+
+Rows are returned in the solver's form C ṗ <= d, i.e. -n_o^T ṗ <= λ_o (d_o - d_s): one row per
+sensed obstacle, none when nothing is sensed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Proximity", "individual_avoidance", "team_avoidance"]
+
+
+@dataclass(frozen=True)
+class Proximity:
+    """Closest obstacle points sensed from query points (one row per sensed obstacle).
+
+    Attributes:
+        points: closest points p_o on the obstacles [m], shape (m, 2).
+        distances: signed distances d_o [m], shape (m,): negative inside an obstacle.
+        normals: unit vectors, shape (m, 2), in which the distance grows.
+        owners: index of the robot whose offset point was the query point, shape (m,);
+            ``None`` for readings taken from the centroid.
+    """
+
+    points: np.ndarray
+    distances: np.ndarray
+    normals: np.ndarray
+    owners: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        m = self.distances.shape[0]
+        if self.points.shape != (m, 2) or self.normals.shape != (m, 2):
+            raise ValueError(
+                f"Proximity needs points and normals of shape ({m}, 2) for {m} distances, got "
+                f"{self.points.shape} and {self.normals.shape}"
+            )
+        if self.owners is not None and self.owners.shape != (m,):
+            raise ValueError(f"owners must have shape ({m},), got {self.owners.shape}")
+
+    @classmethod
+    def empty(cls, with_owners: bool = False) -> Proximity:
+        """No obstacle sensed."""
+        owners = np.zeros(0, dtype=np.intp) if with_owners else None
+        return cls(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), owners)
+
+    def __len__(self) -> int:
+        return int(self.distances.shape[0])
+
+
+def individual_avoidance(
+    n: int, readings: Proximity, gain: float, safety_distance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows -n_oi^T ṗ_i <= λ_oi (d_oi - d_si) for every reading, as (C of shape (m, 2n), d)."""
+    if readings.owners is None:
+        raise ValueError("individual avoidance needs readings with owners (robot indices)")
+    m = len(readings)
+    rows = np.zeros((m, 2 * n))
+    index = np.arange(m)
+    rows[index, 2 * readings.owners] = -readings.normals[:, 0]
+    rows[index, 2 * readings.owners + 1] = -readings.normals[:, 1]
+    return rows, gain * (readings.distances - safety_distance)
+
+
+def team_avoidance(
+    n: int, readings: Proximity, gain: float, safety_distance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows -n_ot^T ṗ_c <= λ_ot (d_ot - d_st) for every reading, as (C of shape (m, 2n), d)."""
+    rows = np.tile(readings.normals * (-1.0 / n), (1, n))
+    return rows, gain * (readings.distances - safety_distance)
