@@ -47,7 +47,7 @@ class ControllerParams:
     track_width: float = 0.5708
     wheel_speed_min: float = -6.0
     wheel_speed_max: float = 6.0
-    formation_gain: float = 2.0
+    formation_gain: float = 5.0
     position_gain: float = 0.5
     heading_gain: float = 0.5
     individual_avoidance_gain: float = 1.0

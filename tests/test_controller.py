@@ -1,0 +1,155 @@
+"""The paper's controller on the kinematic simulator: forming, switching, carrying, avoiding."""
+
+import numpy as np
+import piqp
+import pytest
+
+from hqp_env import ControllerParams, Stage, TransportController
+from hqp_env.hqp.piqp_backend import QPSolveError
+from hqp_env.kinematic_sim import KinematicSimulator, run_kinematic
+from hqp_env.kinematics import offset_points, wheel_speeds
+
+SQUARE = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]])  # the 2 m square
+FRONT = [0.5, 0.5, 0.0, 0.0]
+# The commands are held over each period, so the offset points move on arcs the first-order
+# task does not see: the inter-distance drift this causes in S2 scales with dt / formation_gain
+# (measured: 9e-4 m at dt = 0.01 s, 4.7e-4 m at dt = 0.005 s with the default gains).
+DT = 0.005
+
+
+def perturbed_start(seed, spread=0.1):
+    rng = np.random.default_rng(seed)
+    l = ControllerParams().offset_length
+    poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+    return poses + rng.normal(0.0, spread, (4, 3))
+
+
+def within_wheel_limits(commands, params, tol=1e-6):
+    wheels = wheel_speeds(commands.reshape(-1, 2), params.wheel_radius, params.track_width)
+    return wheels.min() >= params.wheel_speed_min - tol and wheels.max() <= (
+        params.wheel_speed_max + tol
+    )
+
+
+@pytest.mark.parametrize("heading", [np.pi / 2, np.pi])
+def test_forms_switches_and_carries_the_square_ten_metres(heading):
+    controller = TransportController(SQUARE, FRONT)
+    simulator = KinematicSimulator(perturbed_start(seed=1), dt=DT)
+    log = run_kinematic(controller, simulator, [10.0, 0.0, heading], duration=30.0)
+
+    carrying = np.array([stage is Stage.CARRYING for stage in log.stages])
+    assert not carrying[0], "starts in S1"
+    assert np.abs(log.formation_errors[0]).max() > 0.05, "the start is really perturbed"
+    switch = int(np.argmax(carrying))
+    assert 0 < switch and carrying[switch:].all(), "switches to S2 once and stays there"
+    assert np.linalg.norm(log.formation_errors[switch]) < 0.02
+    settled = switch + round(1.0 / DT)
+    assert np.abs(log.formation_errors[settled:]).max() < 1e-3
+    assert within_wheel_limits(log.commands, controller.params)
+    assert not log.fallbacks.any()
+    final = log.navigation_errors[-1]
+    assert np.hypot(final[0], final[1]) < 1e-3
+    assert abs(final[2]) < np.radians(0.1)
+
+
+def test_a_goal_heading_across_pi_turns_the_short_way():
+    # From psi = 0 to psi = -179 deg and to +179 deg: the wrapped error turns the formation
+    # through 179 deg either way, never through 181 deg.
+    for goal_heading, sign in ((np.radians(-179.0), -1.0), (np.radians(179.0), 1.0)):
+        controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+        l = controller.params.offset_length
+        poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+        simulator = KinematicSimulator(poses, dt=0.02)
+        log = run_kinematic(controller, simulator, [0.0, 0.0, goal_heading], duration=20.0)
+        yaw = np.unwrap(log.navigation_errors[:, 2] + goal_heading)
+        assert sign * yaw[-1] == pytest.approx(np.radians(179.0), abs=1e-3)
+        assert np.all(sign * yaw >= -1e-6)
+
+
+def test_team_avoidance_keeps_the_centroid_clear_of_an_obstacle_in_the_way():
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    l = controller.params.offset_length
+    poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+    center, radius = np.array([5.0, 0.3]), 0.5
+    simulator = KinematicSimulator(poses, [center], [radius], dt=0.02)
+    log = run_kinematic(controller, simulator, [10.0, 0.0, 0.0], duration=40.0, sensor_range=4.0)
+    centroids = offset_points(log.poses.reshape(-1, 3), l).reshape(-1, 4, 2).mean(axis=1)
+    team_clearance = np.linalg.norm(centroids - center, axis=1) - radius
+    assert team_clearance.min() >= controller.team_safety_distance - 1e-3
+    assert team_clearance.min() < controller.team_safety_distance + 0.05, "the row was active"
+    assert log.clearances.min() >= controller.params.individual_safety_distance - 1e-3
+    assert np.abs(log.formation_errors[round(1.0 / 0.02) :]).max() < 5e-3
+    assert np.linalg.norm(log.navigation_errors[-1][:2]) < 0.05, "got past the obstacle"
+
+
+def test_individual_avoidance_keeps_each_robot_clear_while_forming():
+    # Robot 2 starts 1 m behind its place, and an obstacle stands where its place would be if
+    # the others did not move (the paper's Fig. 10): forming must go round it.
+    controller = TransportController(SQUARE, FRONT)
+    l = controller.params.offset_length
+    safety = controller.params.individual_safety_distance
+    start = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+    start[2, 0] -= 1.0
+    simulator = KinematicSimulator(start, [[-0.5, -1.0]], [0.5], dt=0.02)
+    individual, _ = simulator.sense(l, sensor_range=3.0)
+    first = controller.step(start, [0.0, 0.0, 0.0], individual)
+    assert first.stage is Stage.FORMING
+    assert first.result.levels[0].active.size, "the obstacle row binds from the first step"
+    controller.reset()
+    log = run_kinematic(controller, simulator, [0.0, 0.0, 0.0], duration=4.0, sensor_range=3.0)
+    forming = np.array([stage is Stage.FORMING for stage in log.stages])
+    assert not forming[-1], "the formation converges all the same"
+    assert log.clearances[forming].min() >= safety - 1e-3
+
+
+def test_stage_switch_has_hysteresis_and_returns_to_forming_on_a_large_error():
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    l = controller.params.offset_length
+    poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+    goal = [5.0, 0.0, 0.0]
+    nudged = poses.copy()
+    nudged[0, 0] += 0.05  # error above carry_threshold, below reform_threshold
+    assert controller.step(nudged, goal).stage is Stage.CARRYING
+    nudged[0, 0] += 0.2  # now above reform_threshold
+    output = controller.step(nudged, goal)
+    assert output.stage is Stage.FORMING
+    assert output.formation_error > controller.params.reform_threshold
+    assert len(output.result.levels) == 1, "S1 has the formation level only"
+    back = poses.copy()
+    back[0, 0] += 0.05
+    assert controller.step(back, goal).stage is Stage.FORMING, "no chattering back to S2"
+    assert controller.step(poses, goal).stage is Stage.CARRYING
+
+
+def test_solver_failure_falls_back_to_the_safe_zero_command(monkeypatch):
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    l = controller.params.offset_length
+    poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+
+    def fail(*_args):
+        raise QPSolveError(piqp.PIQP_NUMERICS)
+
+    monkeypatch.setattr(controller.solver.backend, "solve", fail)
+    output = controller.step(poses, [20.0, 0.0, 0.0])  # far goal: wheels saturate, piqp needed
+    assert output.fallback
+    assert not output.result.success
+    np.testing.assert_array_equal(output.commands, np.zeros((4, 2)))
+
+
+def test_minimally_rigid_edges_carry_a_large_team():
+    n = 12
+    angles = 2 * np.pi * np.arange(n) / n
+    shape = 3.0 * np.column_stack((np.cos(angles), np.sin(angles)))
+    weights = np.zeros(n)
+    weights[0] = 1.0
+    controller = TransportController(shape, weights, edges="minimal", stage=Stage.CARRYING)
+    assert controller.formation.edges.shape[0] == 2 * n - 3
+    l = controller.params.offset_length
+    poses = np.column_stack((shape[:, 0] - l, shape[:, 1], np.zeros(n)))
+    simulator = KinematicSimulator(poses, dt=0.01)
+    log = run_kinematic(controller, simulator, [3.0, 2.0, 0.3], duration=20.0)
+    full = TransportController(shape, weights)  # check every pair, not only the edges used
+    final_points = offset_points(log.poses[-1], l)
+    assert np.abs(full.formation.evaluate(final_points)[1]).max() < 1e-3
+    assert np.abs(log.navigation_errors[-1]).max() < 1e-3
+    assert within_wheel_limits(log.commands, controller.params)

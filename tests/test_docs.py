@@ -1,0 +1,33 @@
+"""The README's example and the docstring examples run and do what they say."""
+
+import doctest
+import re
+from pathlib import Path
+
+import numpy as np
+
+import hqp_env.hqp.solver
+from hqp_env import demo
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_readme_example_carries_the_square_to_its_goal():
+    (code,) = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    namespace: dict = {}
+    exec(compile(code, str(README), "exec"), namespace)
+    log = namespace["log"]
+    assert np.abs(log.navigation_errors[-1]).max() < 1e-3
+    assert log.clearances.min() > namespace["controller"].params.individual_safety_distance - 1e-3
+
+
+def test_docstring_examples():
+    failures, tried = doctest.testmod(hqp_env.hqp.solver)
+    assert tried > 0 and failures == 0
+
+
+def test_demo_prints_both_legs(capsys):
+    demo.main(["--dt", "0.05", "--leg-time", "5"])
+    out = capsys.readouterr().out
+    assert "out " in out and "back " in out
+    assert "fallback" in out
