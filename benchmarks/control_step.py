@@ -1,25 +1,35 @@
 """Median control-step time of the HQP controller in S2, beside the time piqp spends in it.
 
+BLAS threads are limited to one before numpy loads: for the small matrices of a control step
+a thread pool only adds contention, and a busy second core makes multi-threaded matmuls of
+64 x 64 matrices a hundred times slower.
+
 For n = 4, 6, 8, 16, 32 robots on a regular polygon (complete edge set up to 8 robots, and the
 minimally rigid set of 2n - 3 edges for every n), the formation is carried towards a goal
-10 m away past two sensed obstacles, on the kinematic simulator, so the wheel limits saturate
-and the navigation level needs piqp. Prints, per configuration: the median step time, the
-median piqp time of a step (wall time inside piqp's setup, update and solve calls), their
-ratio, and the share of steps solved in closed form (no piqp call).
+10 m away past two sensed obstacles, on the kinematic simulator: while the wheel limits
+saturate, the navigation level needs piqp; once they do not, the step is solved in closed
+form. Prints, per configuration, median times of all steps, of closed-form steps and of steps
+that called piqp, the piqp time inside the latter (wall time of piqp's setup, update and
+solve calls) and their ratio.
 
 Run: ``python benchmarks/control_step.py`` (or ``make bench``). Targets on the reference
-machine: n = 4 step <= 80 us; step <= 1.5x its own piqp time; n = 32 with the minimal edge set
-<= 10x the n = 4 time.
+machine: n = 4 step <= 80 us; a step <= 1.5x its own piqp time; n = 32 with the minimal edge
+set <= 10x the n = 4 time.
 """
 
 from __future__ import annotations
 
-import time
+import os
 
-import numpy as np
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
-from hqp_env import Stage, TransportController
-from hqp_env.kinematic_sim import KinematicSimulator
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from hqp_env import Stage, TransportController  # noqa: E402
+from hqp_env.kinematic_sim import KinematicSimulator  # noqa: E402
 
 STEPS = 400
 
@@ -29,7 +39,8 @@ def polygon(n: int, radius: float) -> np.ndarray:
     return radius * np.column_stack((np.cos(angles), np.sin(angles)))
 
 
-def measure(n: int, edges: str) -> tuple[float, float, float]:
+def measure(n: int, edges: str) -> dict[str, float]:
+    """Run STEPS control steps; return median times [s] and the closed-form share."""
     shape = polygon(n, radius=max(1.4, 0.45 * n / np.pi))
     weights = np.zeros(n)
     weights[0] = 1.0
@@ -42,39 +53,54 @@ def measure(n: int, edges: str) -> tuple[float, float, float]:
     )
     goal = np.array([10.0, 0.0, 0.5])
     backend = controller.solver.backend
-    step_times, piqp_times, closed_form = [], [], 0
+    closed, with_piqp, piqp_inside = [], [], []
     for _ in range(STEPS):
         individual, team = simulator.sense(l, sensor_range=2.0 * reach)
         piqp_before, count_before = backend.solve_seconds, backend.solve_count
         start = time.perf_counter()
         output = controller.step(simulator.poses, goal, individual, team)
-        step_times.append(time.perf_counter() - start)
-        piqp_times.append(backend.solve_seconds - piqp_before)
-        closed_form += backend.solve_count == count_before
+        elapsed = time.perf_counter() - start
+        if backend.solve_count == count_before:
+            closed.append(elapsed)
+        else:
+            with_piqp.append(elapsed)
+            piqp_inside.append(backend.solve_seconds - piqp_before)
         simulator.step(output.commands)
-    return float(np.median(step_times)), float(np.median(piqp_times)), closed_form / STEPS
+    return {
+        "all": float(np.median(closed + with_piqp)),
+        "closed": float(np.median(closed)) if closed else float("nan"),
+        "qp": float(np.median(with_piqp)) if with_piqp else float("nan"),
+        "piqp": float(np.median(piqp_inside)) if piqp_inside else float("nan"),
+        "closed_share": len(closed) / STEPS,
+    }
 
 
 def main() -> None:
     print(
-        f"{'robots':>6} {'edges':>8} {'step [us]':>10} {'piqp [us]':>10} {'ratio':>6} "
-        f"{'closed form':>11}"
+        f"{'robots':>6} {'edges':>8} {'step':>8} {'closed':>8} {'share':>6} "
+        f"{'QP step':>8} {'piqp':>8} {'ratio':>6}   (median times in us)"
     )
     reference = None
     for n in (4, 6, 8, 16, 32):
         for edges in ("complete", "minimal"):
             if edges == "complete" and n > 8:
                 continue
-            step, piqp_time, closed = measure(n, edges)
-            ratio = step / piqp_time if piqp_time > 0 else float("inf")
+            m = measure(n, edges)
             print(
-                f"{n:>6} {edges:>8} {step * 1e6:>10.1f} {piqp_time * 1e6:>10.1f} "
-                f"{ratio:>6.2f} {closed:>10.0%}"
+                f"{n:>6} {edges:>8} {m['all'] * 1e6:>8.1f} {m['closed'] * 1e6:>8.1f} "
+                f"{m['closed_share']:>6.0%} {m['qp'] * 1e6:>8.1f} {m['piqp'] * 1e6:>8.1f} "
+                f"{m['qp'] / m['piqp']:>6.2f}"
             )
             if n == 4 and edges == "complete":
-                reference = step
+                reference = m["all"]
             if n == 32 and reference is not None:
-                print(f"n = 32 ({edges}) / n = 4 (complete): {step / reference:.1f}x")
+                print(
+                    f"n = 32 ({edges}) / n = 4 (complete), all steps: {m['all'] / reference:.1f}x"
+                )
+    print(
+        "step: all steps; closed: steps solved in closed form (share: their fraction); "
+        "QP step: steps that called piqp; piqp: time inside piqp in those; ratio: QP step / piqp"
+    )
 
 
 if __name__ == "__main__":

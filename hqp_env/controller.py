@@ -20,6 +20,7 @@ within the wheel limits) is returned and ``ControlOutput.fallback`` is set.
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -27,7 +28,7 @@ from typing import Literal
 import numpy as np
 
 from hqp_env.hqp import HQPResult, HQPSolver, Level
-from hqp_env.kinematics import offset_points, stacked_offset_jacobian
+from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
 from hqp_env.tasks import (
     FormationTask,
@@ -104,6 +105,7 @@ class TransportController:
             self.team_safety_distance = radius + p.individual_safety_distance
         else:
             self.team_safety_distance = p.team_safety_distance
+        self._kinematics = OffsetKinematics(self.n, p.offset_length)
         self.solver = HQPSolver()
         self.stage = stage
 
@@ -133,10 +135,9 @@ class TransportController:
             ValueError: for poses or goal of the wrong shape or with non-finite values.
         """
         poses, goal = self._checked_state(poses, goal)
-        points = offset_points(poses, self.params.offset_length)
-        jx = stacked_offset_jacobian(poses[:, 2], self.params.offset_length)
+        points, jx = self._kinematics.evaluate(poses)
         formation_jacobian, formation_error = self.formation.evaluate(points)
-        error_norm = float(np.linalg.norm(formation_error))
+        error_norm = math.sqrt(formation_error @ formation_error)
         self._switch_stage(error_norm)
         p = self.params
         formation_level = Level(A=formation_jacobian @ jx, b=-p.formation_gain * formation_error)
@@ -149,7 +150,7 @@ class TransportController:
             levels = [formation_level]
         else:
             levels = [formation_level, self._navigation_level(points, jx, goal, team)]
-        result = self.solver.solve(levels, *self.wheel_limits)
+        result = self.solver.solve(levels, *self.wheel_limits, check=False)
         if result.success:
             commands = result.x.reshape(self.n, 2)
         else:

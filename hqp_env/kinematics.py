@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "OffsetKinematics",
     "offset_jacobian_blocks",
     "offset_points",
     "stacked_offset_jacobian",
@@ -66,3 +67,33 @@ def unicycle_from_wheel_speeds(
     return np.column_stack(
         (0.5 * wheel_radius * (left + right), wheel_radius * (right - left) / track_width)
     )
+
+
+class OffsetKinematics:
+    """Offset points and J_x of n robots in one pass, for the control loop.
+
+    Same results as :func:`offset_points` and :func:`stacked_offset_jacobian`, with the cosines
+    computed once and J_x's 4n non-zeros written through indices prepared at construction.
+
+    Args:
+        n: number of robots.
+        offset_length: l [m].
+    """
+
+    def __init__(self, n: int, offset_length: float) -> None:
+        self.n = n
+        self.offset_length = offset_length
+        corner = np.arange(n) * (4 * n + 2)  # flat index of (2i, 2i) in a (2n, 2n) array
+        # Flat indices of B(θ_i)'s entries (00, 01, 10, 11), robot after robot.
+        self._nonzeros = (corner[:, None] + np.array([0, 1, 2 * n, 2 * n + 1])).ravel()
+        # (cos θ, sin θ) @ this = (cos θ, -l sin θ, sin θ, l cos θ), B(θ) row by row.
+        self._entries = np.array([[1.0, 0.0, 0.0, offset_length], [0.0, -offset_length, 1.0, 0.0]])
+
+    def evaluate(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Offset points p_i [m], shape (n, 2), and J_x, shape (2n, 2n), of poses (n, 3)."""
+        # e^{iθ} viewed as floats is (cos θ, sin θ) row by row: one ufunc for both.
+        heading = np.exp(1j * poses[:, 2]).view(np.float64).reshape(self.n, 2)
+        points = poses[:, :2] + self.offset_length * heading
+        jx = np.zeros(4 * self.n * self.n)
+        jx[self._nonzeros] = (heading @ self._entries).ravel()
+        return points, jx.reshape(2 * self.n, 2 * self.n)

@@ -1,11 +1,14 @@
 """Property tests of the HQP solver on random problems (hypothesis draws the seeds and sizes)."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import piqp
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hqp_env.hqp import HQPSolver, Level
+from hqp_env.hqp import HQPSolver, Level, PiqpBackend
 
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
 sizes = st.integers(min_value=2, max_value=8)
@@ -137,3 +140,45 @@ def test_level_optima_match_an_independent_full_space_formulation(seed, n_x, dep
     ):
         assert abs(report.violation - violation) <= 2e-4 * (1.0 + violation)
         assert abs(report.residual - residual) <= 2e-4 * (1.0 + residual)
+
+
+# Degenerate problems (a free direction pinned by rows active on both sides, rows 1e-4 the
+# size of the others) on which earlier versions of the solver stalled piqp or had it declare
+# a feasible QP infeasible.
+@pytest.mark.parametrize(
+    ("seed", "n_x", "depth"),
+    [
+        (46320, 8, 2),
+        (2170543, 6, 4),
+        (290, 8, 4),
+        (432655, 7, 4),
+        (388, 3, 3),
+        (1089822061, 8, 4),
+        (3464, 3, 3),
+        (200726, 2, 2),
+        (1823493358, 6, 4),
+        (509466342, 7, 2),
+    ],
+)
+def test_degenerate_problems_found_by_the_property_tests_solve(seed, n_x, depth):
+    levels, G, h = random_problem(np.random.default_rng(seed), n_x, depth)
+    solver = HQPSolver()
+    for k in range(depth):
+        result = solver.solve(levels[: k + 1], G, h)
+        assert result.success, result.message
+        assert np.all(G @ result.x <= h + 1e-7)
+
+
+def test_an_iteration_limited_solve_is_accepted_only_when_it_meets_the_kkt_conditions():
+    backend = PiqpBackend()
+    q = np.array([100.0, -3.0])
+
+    def info(primal, dual, mu):
+        return SimpleNamespace(primal_res=primal, dual_res=dual, mu=mu)
+
+    limit = piqp.PIQP_MAX_ITER_REACHED
+    assert backend._converged_without_gap(limit, info(1e-8, 1e-6, 1e-12), q)
+    assert not backend._converged_without_gap(limit, info(1e-6, 1e-6, 1e-12), q)
+    assert not backend._converged_without_gap(limit, info(1e-8, 1e-3, 1e-12), q)
+    assert not backend._converged_without_gap(limit, info(1e-8, 1e-6, 1e-6), q)
+    assert not backend._converged_without_gap(piqp.PIQP_NUMERICS, info(0.0, 0.0, 0.0), q)

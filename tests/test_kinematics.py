@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from hqp_env.kinematics import (
+    OffsetKinematics,
     offset_jacobian_blocks,
     offset_points,
     stacked_offset_jacobian,
@@ -36,6 +37,9 @@ def test_offset_point_velocity_is_b_theta_u(n):
     np.testing.assert_allclose(analytic, numeric, atol=1e-8)
     jx = stacked_offset_jacobian(poses[:, 2], l)
     np.testing.assert_allclose(jx @ commands.ravel(), numeric.ravel(), atol=1e-8)
+    fast_points, fast_jx = OffsetKinematics(n, l).evaluate(poses)
+    np.testing.assert_array_equal(fast_jx, jx)
+    np.testing.assert_allclose(fast_points, offset_points(poses, l), atol=1e-15)
 
 
 def test_stacked_jacobian_is_block_diagonal_with_determinant_l_per_robot():

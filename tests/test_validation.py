@@ -87,6 +87,8 @@ def test_non_finite_poses_and_goals(bad):
 def test_malformed_readings_and_simulator_input():
     with pytest.raises(ValueError, match="points and normals of shape"):
         Proximity(np.zeros((2, 2)), np.zeros(3), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        Proximity(np.zeros((1, 2)), np.array([np.nan]), np.zeros((1, 2)))
     with pytest.raises(ValueError, match="one radius per centre"):
         KinematicSimulator(np.zeros((2, 3)), [[0.0, 0.0]], [1.0, 2.0])
     with pytest.raises(ValueError, match="radii must be > 0"):

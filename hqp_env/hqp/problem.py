@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = ["Level", "validated_problem"]
 
 
-@dataclass(frozen=True, slots=True)
-class Level:
+class Level(NamedTuple):
     """One priority level: minimise ||A x - b||² subject to C x <= d (paper eq. 23).
 
     Either pair may be absent: a level with only (C, d) asks for its inequalities alone, a

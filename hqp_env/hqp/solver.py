@@ -30,25 +30,22 @@ cascade.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.linalg import lapack
 
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
-from hqp_env.hqp.result import HQPResult, HQPStatus, LevelReport
+from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
 
 __all__ = ["HQPSolver", "solve_hqp"]
 
 #: An inequality row with C x - d <= this holds.
 FEASIBILITY_TOL = 1e-9
-#: A row within this of its bound is reported active.
-ACTIVE_TOL = 1e-7
-#: Singular values below this fraction of a level's largest entry are zero (rank decisions).
+#: Singular values below this fraction of a level's Frobenius norm are zero (rank decisions).
 RANK_TOL = 1e-10
-#: A kept row whose largest entry in the free coordinates is below this fraction of the largest
-#: constraint entry cannot be changed by the level any more.
-ZERO_ROW_TOL = 1e-10
 #: Least slack [units of d] a level gets on every bound kept from above: a set narrower than
 #: piqp's tolerance stalls it.
 KEEP_SLACK = 1e-8
@@ -63,22 +60,43 @@ class _Descent:
             while every direction is free (N = I).
         C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
         feasible: whether x satisfies C x <= d (to the solver's tolerance).
-        tolerated: max(d, C x) once x comes from piqp, else d: a closed-form step is taken
-            when it exceeds no bound by more than x already does (piqp's round-off).
+        _upper: max(d, C x) once x comes from piqp, else d, plus ``FEASIBILITY_TOL``: a
+            closed-form step is taken when it exceeds no bound by more than x already does
+            (piqp's round-off).
     """
 
     def __init__(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> None:
         self.x = np.zeros(n_x)
         self.basis: np.ndarray | None = None
-        self.C = np.zeros((0, n_x)) if G is None else G
-        self.d = np.zeros(0) if h is None else h
-        self.tolerated = self.d
-        self.feasible = bool(np.all(self.d >= -FEASIBILITY_TOL))
+        self._C = np.zeros((0, n_x)) if G is None else G
+        self._d = np.zeros(0) if h is None else h
+        self._upper = self._d + FEASIBILITY_TOL
+        self._pending: list[tuple[np.ndarray, np.ndarray]] = []
+        self.feasible = h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL
+
+    def _stack_pending(self) -> None:
+        """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
+        if self._pending:
+            Cs, ds = zip(*self._pending, strict=True)
+            self._C = np.vstack((self._C, *Cs))
+            self._d = np.concatenate((self._d, *ds))
+            self._upper = np.concatenate((self._upper, *(d + FEASIBILITY_TOL for d in ds)))
+            self._pending.clear()
+
+    @property
+    def C(self) -> np.ndarray:
+        self._stack_pending()
+        return self._C
+
+    @property
+    def d(self) -> np.ndarray:
+        self._stack_pending()
+        return self._d
 
     def move_to_solution(self, x: np.ndarray) -> None:
         """Take a point solved by piqp, which satisfies the kept rows to its tolerance."""
         self.x, self.feasible = x, True
-        self.tolerated = np.maximum(self.d, self.C @ x)
+        self._upper = np.maximum(self.d, self.C @ x) + FEASIBILITY_TOL
 
     @property
     def free_dimension(self) -> int:
@@ -91,7 +109,9 @@ class _Descent:
         return self.x + (z if self.basis is None else self.basis @ z)
 
     def admits(self, x: np.ndarray) -> bool:
-        return bool(np.all(self.C @ x <= self.tolerated + FEASIBILITY_TOL))
+        """Whether x exceeds no kept bound by more than the current point does (+ tolerance)."""
+        C = self.C
+        return bool((C @ x <= self._upper).all())
 
     def restricted(
         self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
@@ -99,11 +119,11 @@ class _Descent:
         """Inequalities in the free coordinates z, (C N, d - C x), for a QP in z.
 
         The kept rows, preceded by the level's own rows ``C_own x <= d_own`` if given (they
-        must hold at x). Once x is feasible, every slack is raised to at least ``KEEP_SLACK``
-        and rows that no free direction can change are left out: rows active at x would
-        otherwise leave piqp sets narrower than its tolerance, where its multipliers blow up
-        and it does not converge. So each level may exceed a bound by at most ``KEEP_SLACK``
-        more than the level above: K levels keep every bound to (K + 1) * KEEP_SLACK.
+        must hold at x). Once x is feasible, every slack is raised to at least ``KEEP_SLACK``:
+        rows active at x would otherwise leave piqp sets narrower than its tolerance, where its
+        multipliers blow up and it does not converge. So each level may exceed a bound by at
+        most ``KEEP_SLACK`` more than the level above: K levels keep every bound to
+        (K + 1) * KEEP_SLACK.
         """
         C_all, d_all = self.C, self.d
         if C_own is not None:
@@ -111,24 +131,21 @@ class _Descent:
         C, slack = self.project(C_all), d_all - C_all @ self.x
         if not self.feasible:
             return C, slack
-        scale = 1.0 + np.abs(C_all).max(initial=0.0)
-        movable = np.abs(C).max(axis=1, initial=0.0) > ZERO_ROW_TOL * scale
-        return C[movable], np.maximum(slack[movable], KEEP_SLACK)
+        return C, np.maximum(slack, KEEP_SLACK)
 
     def narrow(self, kernel: np.ndarray) -> None:
         """Keep only the free directions N @ kernel."""
         self.basis = kernel if self.basis is None else self.basis @ kernel
 
     def keep(self, C: np.ndarray, d: np.ndarray) -> None:
-        self.C = np.vstack((self.C, C))
-        self.d = np.concatenate((self.d, d))
-        self.tolerated = np.concatenate((self.tolerated, d))
+        """Add rows C x <= d that every later point must satisfy."""
+        self._pending.append((C, d))
 
 
 class _LeastSquaresStep:
     """min ||A (x̄ + N z) - b|| in closed form: the minimum-norm z and null(A N), by SVD.
 
-    Singular values below ``RANK_TOL`` times the largest entry of A count as zero, so a level
+    Singular values below ``RANK_TOL`` times the Frobenius norm of A count as zero, so a level
     whose rows all lie in the span of the levels above gets rank 0 rather than an inverted
     round-off.
     """
@@ -136,16 +153,36 @@ class _LeastSquaresStep:
     def __init__(self, descent: _Descent, A: np.ndarray, b: np.ndarray) -> None:
         self.M = descent.project(A)
         self.c = b - A @ descent.x
-        U, s, Vt = np.linalg.svd(self.M)
-        rank = int(np.count_nonzero(s > RANK_TOL * np.abs(A).max()))
-        self.z = Vt[:rank].T @ ((U[:, :rank].T @ self.c) / s[:rank])
+        U, s, Vt = _svd(self.M)
+        flat = A.ravel()
+        rank = int(np.count_nonzero(s > RANK_TOL * math.sqrt(flat @ flat)))
+        self.z = ((self.c @ U)[:rank] / s[:rank]) @ Vt[:rank]
         self.kernel = Vt[rank:].T
 
 
 def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
     """Orthonormal basis of null(M), singular values below ``RANK_TOL * scale`` taken as 0."""
-    _, s, Vt = np.linalg.svd(M)
+    _, s, Vt = _svd(M)
     return Vt[int(np.count_nonzero(s > RANK_TOL * scale)) :].T
+
+
+class DecompositionError(RuntimeError):
+    """LAPACK's SVD did not converge (reported as a FAILED solve, never raised to the caller)."""
+
+
+def _svd(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Full SVD M = U diag(s) Vᵀ by LAPACK's dgesvd, called through scipy's thin wrapper.
+
+    For the small matrices of a control step this costs a third to a half of
+    ``numpy.linalg.svd``, whose Python-side checks dominate at these sizes.
+    """
+    m, r = M.shape
+    if m == 0 or r == 0:
+        return np.eye(m), np.zeros(0), np.eye(r)
+    U, s, Vt, info = lapack.dgesvd(M)
+    if info != 0:
+        raise DecompositionError(f"LAPACK dgesvd did not converge (info = {info})")
+    return U, s, Vt
 
 
 class HQPSolver:
@@ -164,13 +201,20 @@ class HQPSolver:
         levels: Sequence[Level],
         G: np.ndarray | None = None,
         h: np.ndarray | None = None,
+        *,
+        check: bool = True,
     ) -> HQPResult:
         """Solve the levels in priority order under the hard constraints G x <= h.
 
         Never raises for a solver failure: the result's status says what happened and x is
-        NaN. Raises ValueError for malformed input.
+        NaN. Raises ValueError for malformed input, unless ``check`` is False: a caller that
+        builds float arrays of consistent shapes and finite values itself (the controller)
+        may skip the checks, which cost about a fifth of a small solve.
         """
-        checked, G, h, n_x = validated_problem(levels, G, h)
+        if check:
+            checked, G, h, n_x = validated_problem(levels, G, h)
+        else:
+            checked, n_x = list(levels), _variable_count(levels, G)
         descent = _Descent(n_x, G, h)
         violations: list[np.ndarray] = []
         iterations: list[int] = []
@@ -184,25 +228,13 @@ class HQPSolver:
                 _, minimum_norm_iterations = self._solve_level(
                     descent, np.eye(n_x), np.zeros(n_x), None, None
                 )
-        except QPSolveError as failure:
+        except (QPSolveError, DecompositionError) as failure:
             stage = f"level {len(violations)}" if len(violations) < len(checked) else "min-norm"
-            status = HQPStatus.INFEASIBLE if failure.infeasible else HQPStatus.FAILED
-            return HQPResult(
-                x=np.full(n_x, np.nan),
-                status=status,
-                levels=(),
-                active_hard=np.zeros(0, dtype=np.intp),
-                message=f"{stage}: {failure}",
-            )
-        x = descent.x
-        reports = tuple(
-            _report(level, x, w, spent)
-            for level, w, spent in zip(checked, violations, iterations, strict=True)
-        )
-        active_hard = (
-            np.zeros(0, dtype=np.intp) if G is None else np.flatnonzero(G @ x >= h - ACTIVE_TOL)
-        )
-        return HQPResult(x, HQPStatus.SOLVED, reports, active_hard, minimum_norm_iterations)
+            infeasible = isinstance(failure, QPSolveError) and failure.infeasible
+            status = HQPStatus.INFEASIBLE if infeasible else HQPStatus.FAILED
+            return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
+        trace = SolveTrace(tuple(checked), tuple(violations), tuple(iterations), G, h)
+        return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm_iterations, trace=trace)
 
     def _solve_level(
         self,
@@ -221,7 +253,7 @@ class HQPSolver:
             if self._accept_closed_form(descent, step, C, d):
                 return w, spent
         if C is not None and not (
-            descent.feasible and np.all(C @ descent.x <= d + FEASIBILITY_TOL)
+            descent.feasible and (C @ descent.x <= d + FEASIBILITY_TOL).all()
         ):
             w, spent = self._settle_violation(descent, C, d)
             holding = w == 0.0
@@ -248,7 +280,7 @@ class HQPSolver:
     ) -> bool:
         """Take the least-squares step if it satisfies every inequality; tell whether it did."""
         x = descent.point(step.z)
-        if not descent.admits(x) or (C is not None and np.any(C @ x > d + FEASIBILITY_TOL)):
+        if not descent.admits(x) or (C is not None and (C @ x > d + FEASIBILITY_TOL).any()):
             return False
         descent.x = x
         descent.narrow(step.kernel)
@@ -275,22 +307,20 @@ class HQPSolver:
         w = _violation(C @ descent.x - d)
         violated = w > 0.0
         if violated.any():
-            descent.narrow(_null_space(descent.project(C[violated]), float(np.abs(C).max())))
+            descent.narrow(_null_space(descent.project(C[violated]), float(np.linalg.norm(C))))
         return w, solution.iterations
+
+
+def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
+    if G is not None:
+        return G.shape[1]
+    level = levels[0]
+    return (level.A if level.A is not None else level.C).shape[1]
 
 
 def _violation(excess: np.ndarray) -> np.ndarray:
     """Elementwise max(excess, 0), with excesses within the feasibility tolerance set to 0."""
     return np.where(excess > FEASIBILITY_TOL, excess, 0.0)
-
-
-def _report(level: Level, x: np.ndarray, w: np.ndarray, iterations: int) -> LevelReport:
-    residual = 0.0 if level.A is None else float(np.linalg.norm(level.A @ x - level.b))
-    if level.C is None:
-        active = np.zeros(0, dtype=np.intp)
-    else:
-        active = np.flatnonzero(level.C @ x >= level.d + w - ACTIVE_TOL)
-    return LevelReport(residual, float(np.linalg.norm(w)), active, iterations)
 
 
 def solve_hqp(

@@ -105,9 +105,12 @@ class FormationTask:
         self.n = q.shape[0]
         self.edges = self._edge_array(edges)
         self.desired_distances = np.linalg.norm(q[self.edges[:, 1]] - q[self.edges[:, 0]], axis=1)
-        self._rows = np.arange(self.edges.shape[0])[:, None]
-        self._cols_i = np.column_stack((2 * self.edges[:, 0], 2 * self.edges[:, 0] + 1))
-        self._cols_j = np.column_stack((2 * self.edges[:, 1], 2 * self.edges[:, 1] + 1))
+        # Incidence matrix D (m, n): p_j - p_i = D p for edge (i, j).
+        self._incidence = np.zeros((self.edges.shape[0], self.n))
+        rows = np.arange(self.edges.shape[0])
+        self._incidence[rows, self.edges[:, 0]] = -1.0
+        self._incidence[rows, self.edges[:, 1]] = 1.0
+        self._incidence_3d = self._incidence[:, :, None]
         self._check_rigid()
 
     def _edge_array(self, edges: object) -> np.ndarray:
@@ -135,8 +138,8 @@ class FormationTask:
 
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Inter-distances d_ij [m] over the edge set, shape (m,), for points of shape (n, 2)."""
-        diff = points[self.edges[:, 1]] - points[self.edges[:, 0]]
-        return np.hypot(diff[:, 0], diff[:, 1])
+        diff = self._incidence @ points
+        return np.sqrt(np.einsum("ij,ij->i", diff, diff))
 
     def evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task at the offset points.
@@ -148,11 +151,13 @@ class FormationTask:
             ``(J_f, e)``: J_f of shape (m, 2n) with ḋ = J_f ṗ, and e = d - d* [m], shape (m,).
             Rows of coincident pairs are zero (their direction is undefined).
         """
-        diff = points[self.edges[:, 1]] - points[self.edges[:, 0]]
-        dist = np.hypot(diff[:, 0], diff[:, 1])
-        unit = diff / np.maximum(dist, COINCIDENT_DISTANCE)[:, None]
-        unit[dist < COINCIDENT_DISTANCE] = 0.0
-        jacobian = np.zeros((self.edges.shape[0], 2 * self.n))
-        jacobian[self._rows, self._cols_i] = -unit
-        jacobian[self._rows, self._cols_j] = unit
+        diff = self._incidence @ points
+        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        if dist.min() >= COINCIDENT_DISTANCE:
+            unit = diff / dist[:, None]
+        else:
+            unit = diff / np.maximum(dist, COINCIDENT_DISTANCE)[:, None]
+            unit[dist < COINCIDENT_DISTANCE] = 0.0
+        # Row of edge (i, j): -n_ij in the columns of p_i, +n_ij in those of p_j.
+        jacobian = (self._incidence_3d * unit[:, None, :]).reshape(self.edges.shape[0], -1)
         return jacobian, dist - self.desired_distances

@@ -12,6 +12,7 @@ its yaw is ψ = θ_c - θ_0, θ_0 being θ_c of the desired shape. Goals are for
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -70,17 +71,17 @@ class NavigationTask:
                 "with these heading_weights the heading point coincides with the centroid of "
                 "the shape, so the heading is undefined; choose weights of robots on one side"
             )
-        self.reference_heading = float(np.arctan2(s[1], s[0]))
+        self.reference_heading = math.atan2(s[1], s[0])
+        # Rows (1/n, ..., 1/n) and w: (p_c, S) = moments @ points.
+        self._moments = np.vstack((np.full(n, 1.0 / n), self._w))
         self._jacobian = np.zeros((3, 2 * n))
         self._jacobian[0, 0::2] = 1.0 / n
         self._jacobian[1, 1::2] = 1.0 / n
 
     def formation_pose(self, points: np.ndarray) -> np.ndarray:
         """Formation pose (x_c, y_c, ψ) [m, m, rad] of offset points of shape (n, 2)."""
-        centroid = points.mean(axis=0)
-        s = self._w @ points
-        psi = wrap_angle(np.arctan2(s[1], s[0]) - self.reference_heading)
-        return np.array([centroid[0], centroid[1], psi])
+        (xc, yc), (sx, sy) = (self._moments @ points).tolist()
+        return np.array([xc, yc, _wrap(math.atan2(sy, sx) - self.reference_heading)])
 
     def evaluate(self, points: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task.
@@ -94,13 +95,16 @@ class NavigationTask:
             e = (p_c - p_d, wrap(ψ - ψ_d)), shape (3,). Where S = 0 (the heading is undefined)
             the heading row is zero.
         """
-        s = self._w @ points
-        s_sq = s[0] * s[0] + s[1] * s[1]
+        (xc, yc), (sx, sy) = (self._moments @ points).tolist()
+        s_sq = sx * sx + sy * sy
         jacobian = self._jacobian.copy()
         if s_sq > 1e-18:
-            jacobian[2, 0::2] = -self._w * (s[1] / s_sq)
-            jacobian[2, 1::2] = self._w * (s[0] / s_sq)
-        centroid = points.mean(axis=0)
-        heading_error = wrap_angle(np.arctan2(s[1], s[0]) - self.reference_heading - goal[2])
-        error = np.array([centroid[0] - goal[0], centroid[1] - goal[1], heading_error])
-        return jacobian, error
+            jacobian[2].reshape(self.n, 2)[:] = np.outer(self._w, (-sy / s_sq, sx / s_sq))
+        gx, gy, gpsi = goal.tolist()
+        heading_error = _wrap(math.atan2(sy, sx) - self.reference_heading - gpsi)
+        return jacobian, np.array([xc - gx, yc - gy, heading_error])
+
+
+def _wrap(angle: float) -> float:
+    """wrap_angle for a Python float (cheaper than the numpy ufuncs)."""
+    return math.pi - (math.pi - angle) % (2.0 * math.pi)

@@ -49,6 +49,9 @@ class Proximity:
             )
         if self.owners is not None and self.owners.shape != (m,):
             raise ValueError(f"owners must have shape ({m},), got {self.owners.shape}")
+        finite = np.isfinite(self.points).all() and np.isfinite(self.distances).all()
+        if not (finite and np.isfinite(self.normals).all()):
+            raise ValueError("Proximity readings contain NaN or infinite values; drop them")
 
     @classmethod
     def empty(cls, with_owners: bool = False) -> Proximity:
