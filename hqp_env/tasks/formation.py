@@ -19,6 +19,7 @@ __all__ = ["FormationTask", "complete_edges", "minimally_rigid_edges"]
 
 #: Two points closer than this [m] have no defined direction: their row is zero.
 COINCIDENT_DISTANCE = 1e-9
+_PAIR_SUM = np.ones(2)
 
 
 def complete_edges(n: int) -> np.ndarray:
@@ -139,7 +140,7 @@ class FormationTask:
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Inter-distances d_ij [m] over the edge set, shape (m,), for points of shape (n, 2)."""
         diff = self._incidence @ points
-        return np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        return np.sqrt((diff * diff) @ _PAIR_SUM)
 
     def evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task at the offset points.
@@ -152,7 +153,7 @@ class FormationTask:
             Rows of coincident pairs are zero (their direction is undefined).
         """
         diff = self._incidence @ points
-        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        dist = np.sqrt((diff * diff) @ _PAIR_SUM)
         if dist.min() >= COINCIDENT_DISTANCE:
             unit = diff / dist[:, None]
         else:

@@ -74,6 +74,7 @@ class NavigationTask:
         self.reference_heading = math.atan2(s[1], s[0])
         # Rows (1/n, ..., 1/n) and w: (p_c, S) = moments @ points.
         self._moments = np.vstack((np.full(n, 1.0 / n), self._w))
+        self._w_pairs = np.repeat(self._w[:, None], 2, axis=1)
         self._jacobian = np.zeros((3, 2 * n))
         self._jacobian[0, 0::2] = 1.0 / n
         self._jacobian[1, 1::2] = 1.0 / n
@@ -99,7 +100,7 @@ class NavigationTask:
         s_sq = sx * sx + sy * sy
         jacobian = self._jacobian.copy()
         if s_sq > 1e-18:
-            jacobian[2].reshape(self.n, 2)[:] = np.outer(self._w, (-sy / s_sq, sx / s_sq))
+            np.multiply(self._w_pairs, (-sy / s_sq, sx / s_sq), out=jacobian[2].reshape(self.n, 2))
         gx, gy, gpsi = goal.tolist()
         heading_error = _wrap(math.atan2(sy, sx) - self.reference_heading - gpsi)
         return jacobian, np.array([xc - gx, yc - gy, heading_error])

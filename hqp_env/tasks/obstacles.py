@@ -81,5 +81,6 @@ def team_avoidance(
     n: int, readings: Proximity, gain: float, safety_distance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows -n_ot^T ṗ_c <= λ_ot (d_ot - d_st) for every reading, as (C of shape (m, 2n), d)."""
-    rows = np.tile(readings.normals * (-1.0 / n), (1, n))
-    return rows, gain * (readings.distances - safety_distance)
+    rows = np.empty((len(readings), n, 2))
+    rows[:] = (-1.0 / n) * readings.normals[:, None, :]
+    return rows.reshape(len(readings), 2 * n), gain * (readings.distances - safety_distance)
