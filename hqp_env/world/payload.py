@@ -1,0 +1,94 @@
+r"""The payload: a rectangular plate pinned at every robot's offset point.
+
+When mounted, the plate is placed at rest over the formation: in a frame whose yaw ψ is the
+circular mean of the robot headings, ψ = atan2(Σ sin θ_i, Σ cos θ_i), it covers the bounding
+box of the offset points p_i plus a margin on every side. One ``PivotJoint`` per robot (a
+revolute joint about the vertical axis, method.md section 1) joins the robot body at
+(l, 0) in the robot frame to the plate at the same world point, so the pins start with no
+error. The pins keep pymunk's default error correction and unlimited force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from hqp_env.world.layers import PAYLOAD_FILTER, Layer
+from hqp_env.world.specs import check_spec_fields
+
+__all__ = ["Payload", "PayloadSpec"]
+
+
+@dataclass(frozen=True)
+class PayloadSpec:
+    """The carried plate.
+
+    Attributes:
+        mass: [kg], > 0. Paper's experiment: 20 kg.
+        margin: added on every side of the offset points' bounding box [m], > 0 (so two
+            robots still give a plate of non-zero width). *Ours*: 0.3 m.
+        contact_friction: Coulomb friction coefficient against obstacles, >= 0. *Ours*: 0.5.
+    """
+
+    mass: float = 20.0
+    margin: float = 0.3
+    contact_friction: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_spec_fields(self, zero_allowed=("contact_friction",))
+
+
+class Payload:
+    """The plate body and its pins, added to a space.
+
+    Args:
+        space: the pymunk space.
+        robots: the robot bodies, in robot order.
+        offset_points: the robots' offset points p_i [m], shape (n, 2).
+        offset_length: l [m], the offset of p_i ahead of the robot centre.
+        spec: mass, margin and friction of the plate.
+    """
+
+    def __init__(
+        self,
+        space: pymunk.Space,
+        robots: list[pymunk.Body],
+        offset_points: np.ndarray,
+        offset_length: float,
+        spec: PayloadSpec,
+    ) -> None:
+        headings = np.array([body.angle for body in robots])
+        yaw = math.atan2(float(np.sum(np.sin(headings))), float(np.sum(np.cos(headings))))
+        c, s = math.cos(yaw), math.sin(yaw)
+        local = offset_points @ np.array([[c, -s], [s, c]])
+        low = local.min(axis=0) - spec.margin
+        high = local.max(axis=0) + spec.margin
+        centre_local = 0.5 * (low + high)
+        size = (float(high[0] - low[0]), float(high[1] - low[1]))
+        self.body = pymunk.Body(spec.mass, pymunk.moment_for_box(spec.mass, size))
+        self.body.position = (
+            c * centre_local[0] - s * centre_local[1],
+            s * centre_local[0] + c * centre_local[1],
+        )
+        self.body.angle = yaw
+        self.shape = pymunk.Poly.create_box(self.body, size)
+        self.shape.filter = PAYLOAD_FILTER
+        self.shape.collision_type = Layer.PAYLOAD
+        self.shape.friction = spec.contact_friction
+        self.pins = [
+            pymunk.PivotJoint(robot, self.body, (offset_length, 0.0), self.body.world_to_local(p))
+            for robot, p in zip(robots, offset_points.tolist(), strict=True)
+        ]
+        space.add(self.body, self.shape, *self.pins)
+
+    def pose(self) -> np.ndarray:
+        """Pose (x, y, ψ) of the plate centre [m, m, rad], shape (3,)."""
+        x, y = self.body.position
+        return np.array((x, y, self.body.angle))
+
+    def pin_forces(self, substep: float) -> np.ndarray:
+        """Force magnitude [N] of every pin in the last substep, |impulse| / h, shape (n,)."""
+        return np.array([pin.impulse for pin in self.pins]) / substep

@@ -1,0 +1,85 @@
+"""What the world reports after every control step (arrays are read-only)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hqp_env.tasks.obstacles import Proximity
+
+__all__ = ["Contacts", "Readout", "SensorReadings"]
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Pairs of bodies that touched at some substep of the last control period, sorted.
+
+    Attributes:
+        robot_obstacle: (robot index, obstacle index) pairs.
+        payload_obstacle: obstacle indices the payload touched.
+        robot_robot: (i, j) robot index pairs with i < j.
+    """
+
+    robot_obstacle: tuple[tuple[int, int], ...] = ()
+    payload_obstacle: tuple[int, ...] = ()
+    robot_robot: tuple[tuple[int, int], ...] = ()
+
+    @property
+    def count(self) -> int:
+        """Number of touching pairs of all kinds."""
+        return len(self.robot_obstacle) + len(self.payload_obstacle) + len(self.robot_robot)
+
+
+@dataclass(frozen=True)
+class Readout:
+    """The state of the world at the end of a control step.
+
+    Attributes:
+        time: simulated time [s], step count times the control period.
+        poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3); θ is continuous (not
+            wrapped).
+        velocities: robot centre velocities (ẋ, ẏ, θ̇) [m/s, m/s, rad/s], shape (n, 3).
+        payload_pose: plate centre pose (x, y, ψ) [m, m, rad], shape (3,); ``None`` before the
+            payload is mounted.
+        pin_forces: magnitude of each robot's payload pin force [N] in the period's last
+            substep, |impulse| / h, shape (n,); ``None`` before mounting. In the
+            over-constrained chain of pins its value depends on the solver iterations and the
+            substeps, which the world keeps fixed.
+        lateral_slip: velocity of each robot centre across its heading [m/s], shape (n,),
+            -ẋ sin θ + ẏ cos θ (positive to the left); 0 for a perfect unicycle.
+        wheel_speeds_commanded: (ω_l, ω_r) [rad/s] of the commands before saturation, (n, 2).
+        wheel_speeds_achieved: (ω_l, ω_r) [rad/s] the wheels turn at the end of the period,
+            after saturation and actuator lag, (n, 2).
+        contacts: the pairs that touched during the period.
+    """
+
+    time: float
+    poses: np.ndarray
+    velocities: np.ndarray
+    payload_pose: np.ndarray | None
+    pin_forces: np.ndarray | None
+    lateral_slip: np.ndarray
+    wheel_speeds_commanded: np.ndarray
+    wheel_speeds_achieved: np.ndarray
+    contacts: Contacts
+
+    def __post_init__(self) -> None:
+        for value in vars(self).values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class SensorReadings:
+    """Obstacle readings from the offset points and from their centroid.
+
+    Attributes:
+        individual: readings from every robot's offset point p_i, owners = robot index; at
+            most one per (robot, obstacle).
+        team: readings from the centroid p_c = (1/n) Σ p_i, without owners; at most one per
+            obstacle.
+    """
+
+    individual: Proximity
+    team: Proximity

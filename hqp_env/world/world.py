@@ -1,0 +1,319 @@
+r"""The physical world: n unicycle robots, an optional pinned payload and static obstacles.
+
+A top view in SI units (m, kg, s, rad, N), no gravity. Every control period dt is split into
+a fixed number of physics substeps h = dt / substeps with a fixed number of solver iterations,
+in a single-threaded pymunk space, so the same inputs give bit-identical runs. Per period:
+
+1. the commands (v, ω) go through the wheels (:mod:`hqp_env.world.wheels`): saturation,
+   optional lag and wheel-radius error;
+2. before each substep every robot's control body is set from the achieved (v, ω)
+   (:mod:`hqp_env.world.robots`), then the space steps by h;
+3. a :class:`~hqp_env.world.readouts.Readout` is taken.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from collections.abc import Sequence
+
+import numpy as np
+import pymunk
+from numpy.typing import ArrayLike
+
+from hqp_env.kinematics import offset_points
+from hqp_env.params import ControllerParams
+from hqp_env.world.contacts import ContactMonitor
+from hqp_env.world.disturbances import Disturbances
+from hqp_env.world.layers import OBSTACLE_FILTER, Layer
+from hqp_env.world.obstacles import Obstacle, build_shapes
+from hqp_env.world.payload import Payload, PayloadSpec
+from hqp_env.world.readouts import Contacts, Readout, SensorReadings
+from hqp_env.world.robots import RobotSpec, TankDrive
+from hqp_env.world.sensing import ObstacleSensor, noisy_poses, to_proximity
+from hqp_env.world.wheels import WheelModel
+
+__all__ = ["World"]
+
+
+def _positive(value: float, name: str, hint: str) -> float:
+    if not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0 ({hint}), got {value!r}")
+    return float(value)
+
+
+def _count(value: int, name: str, hint: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1 ({hint}), got {value!r}")
+    return int(value)
+
+
+def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
+    array = np.array(poses, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] < 1:
+        raise ValueError(
+            f"{name} must have shape (n, 3), rows (x [m], y [m], θ [rad]) with n >= 1, got "
+            f"shape {array.shape}"
+        )
+    if n is not None and array.shape[0] != n:
+        raise ValueError(f"{name} must have one row per robot, shape ({n}, 3), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
+        raise ValueError(f"{name} must be finite; rows {rows} are not: {array[rows].tolist()}")
+    return array
+
+
+class World:
+    """Robots carrying a payload among obstacles, stepped one control period at a time.
+
+    Args:
+        poses: initial robot centre poses (x, y, θ) [m, m, rad], shape (n, 3); θ is the
+            heading, along the body's long axis.
+        obstacles: static obstacles; index i in readings and contacts is ``obstacles[i]``.
+        params: the controller's geometry and wheel limits: offset length l (where the
+            payload is pinned and where sensing happens), wheel radius r, full track b and
+            wheel-speed limits. Defaults to ``ControllerParams()``.
+        robot: body and drive of every robot. Defaults to ``RobotSpec()`` (Husky).
+        payload: the plate mounted by :meth:`mount_payload`. Defaults to ``PayloadSpec()``.
+        disturbances: plant errors unknown to the controller. Defaults to none.
+        dt: control period [s]; each :meth:`step` advances time by dt.
+        substeps: physics substeps per control period (h = dt / substeps).
+        iterations: pymunk solver iterations per substep.
+        collision_slop: overlap [m] pymunk allows between touching shapes (pymunk's default,
+            0.1, assumes pixels).
+        payload_mounted: mount the payload at construction instead of by
+            :meth:`mount_payload`.
+
+    Obstacle shapes have friction 1, so a contact's Coulomb coefficient is the robot's or
+    payload's ``contact_friction`` (robot against robot: their product).
+    """
+
+    def __init__(
+        self,
+        poses: ArrayLike,
+        *,
+        obstacles: Sequence[Obstacle] = (),
+        params: ControllerParams | None = None,
+        robot: RobotSpec | None = None,
+        payload: PayloadSpec | None = None,
+        disturbances: Disturbances | None = None,
+        dt: float = 0.05,
+        substeps: int = 10,
+        iterations: int = 10,
+        collision_slop: float = 1e-3,
+        payload_mounted: bool = False,
+    ) -> None:
+        initial = _pose_array(poses, "poses", None)
+        self._n = initial.shape[0]
+        self._params = params if params is not None else ControllerParams()
+        self._payload_spec = payload if payload is not None else PayloadSpec()
+        self._dt = _positive(dt, "dt", "the control period in seconds")
+        self._substeps = _count(substeps, "substeps", "physics steps per control period")
+        self._substep = self._dt / self._substeps
+        self._obstacles = tuple(obstacles)
+        if not (math.isfinite(collision_slop) and collision_slop >= 0):
+            raise ValueError(f"collision_slop must be finite and >= 0 m, got {collision_slop!r}")
+        resolved = (disturbances if disturbances is not None else Disturbances()).for_robots(
+            self._n
+        )
+
+        self._space = pymunk.Space(threaded=False)
+        self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
+        self._space.collision_slop = float(collision_slop)
+        self._drive = TankDrive(
+            self._space,
+            initial,
+            robot if robot is not None else RobotSpec(),
+            resolved.traction_scale,
+        )
+        obstacle_of_shape = self._add_obstacles()
+        self._sensor = ObstacleSensor(self._space, obstacle_of_shape)
+        self._contacts = ContactMonitor(self._space, self._drive.shapes, obstacle_of_shape)
+        self._wheels = WheelModel(
+            self._params, resolved.actuator_lag, resolved.wheel_radius_ratio, self._substep
+        )
+        self._payload: Payload | None = None
+        self._steps = 0
+        self._readout = self._take_readout(np.zeros((self._n, 2)), Contacts())
+        if payload_mounted:
+            self.mount_payload()
+
+    def _add_obstacles(self) -> dict[pymunk.Shape, int]:
+        """Add the obstacles' shapes to the space; return each shape's obstacle index."""
+        obstacle_of_shape: dict[pymunk.Shape, int] = {}
+        for index, obstacle in enumerate(self._obstacles):
+            for shape in build_shapes(obstacle, self._space.static_body):
+                shape.filter = OBSTACLE_FILTER
+                shape.collision_type = Layer.OBSTACLE
+                shape.friction = 1.0
+                obstacle_of_shape[shape] = index
+        if obstacle_of_shape:
+            self._space.add(*obstacle_of_shape)
+        return obstacle_of_shape
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return self._n
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return self._dt
+
+    @property
+    def substeps(self) -> int:
+        """Physics substeps per control period."""
+        return self._substeps
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._readout.time
+
+    @property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        """The obstacles, in index order."""
+        return self._obstacles
+
+    @property
+    def params(self) -> ControllerParams:
+        """The geometry and wheel limits the world was built with."""
+        return self._params
+
+    @property
+    def payload_mounted(self) -> bool:
+        """Whether the payload is pinned to the robots."""
+        return self._payload is not None
+
+    @property
+    def readout(self) -> Readout:
+        """The latest readout (at construction: time 0, zero forces and wheel speeds)."""
+        return self._readout
+
+    @property
+    def space(self) -> pymunk.Space:
+        """The pymunk space, for drawing. Changing it breaks the world's guarantees."""
+        return self._space
+
+    def mount_payload(self) -> None:
+        """Pin the payload at the robots' current offset points (the S1 to S2 switch).
+
+        The plate starts at rest (see :mod:`hqp_env.world.payload`).
+
+        Raises:
+            RuntimeError: if the payload is already mounted (check :attr:`payload_mounted`).
+        """
+        if self._payload is not None:
+            raise RuntimeError("the payload is already mounted; check World.payload_mounted")
+        points = offset_points(self._readout.poses, self._params.offset_length)
+        self._payload = Payload(
+            self._space, self._drive.bodies, points, self._params.offset_length, self._payload_spec
+        )
+        self._readout = dataclasses.replace(
+            self._readout,
+            payload_pose=self._payload.pose(),
+            pin_forces=self._payload.pin_forces(self._substep),
+        )
+
+    def step(self, commands: ArrayLike) -> Readout:
+        """Apply commands for one control period dt and report the state at its end.
+
+        Args:
+            commands: (v [m/s], ω [rad/s]) per robot, shape (n, 2), finite. They are
+                saturated at the wheels before being applied.
+
+        Returns:
+            The readout at the end of the period (also :attr:`readout`).
+
+        Raises:
+            ValueError: if the commands have the wrong shape or are not finite.
+        """
+        plan = self._wheels.plan(self._command_array(commands), self._substeps)
+        twists = plan.twists.tolist()
+        lagged = len(twists) > 1
+        rows = twists if lagged else twists * self._substeps
+        drive, space, substep = self._drive, self._space, self._substep
+        self._contacts.start_period()
+        drive.set_turn_rates(rows[0])
+        for k, row in enumerate(rows):
+            if lagged and k > 0:
+                drive.set_turn_rates(row)
+            drive.set_forward_speeds(row, substep)
+            space.step(substep)
+        self._steps += 1
+        self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
+        return self._readout
+
+    def _command_array(self, commands: ArrayLike) -> np.ndarray:
+        array = np.asarray(commands, dtype=float)
+        if array.shape != (self._n, 2):
+            raise ValueError(
+                f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
+                f"got shape {array.shape}"
+            )
+        if not np.all(np.isfinite(array)):
+            rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
+            raise ValueError(
+                f"commands must be finite; robots {rows} got {array[rows].tolist()} "
+                "(send (0, 0) to stop a robot)"
+            )
+        return array
+
+    def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
+        poses, velocities, slip = self._drive.state()
+        payload = self._payload
+        return Readout(
+            time=self._steps * self._dt,
+            poses=poses,
+            velocities=velocities,
+            payload_pose=payload.pose() if payload is not None else None,
+            pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
+            lateral_slip=slip,
+            wheel_speeds_commanded=commanded,
+            wheel_speeds_achieved=self._wheels.speeds.copy(),
+            contacts=contacts,
+        )
+
+    def sense(self, sensor_range: float, poses: ArrayLike | None = None) -> SensorReadings:
+        """Obstacle readings from the offset points and from their centroid.
+
+        Args:
+            sensor_range: report obstacles whose signed distance is below this [m], > 0 (may
+                be ``math.inf``).
+            poses: the robot poses to sense from, shape (n, 3), e.g. from
+                :meth:`observed_poses`; defaults to the true poses of :attr:`readout`.
+
+        Returns:
+            For every robot's offset point p_i, one reading per obstacle in range (owners =
+            robot index; a compound obstacle gives its closest part), and the same for the
+            centroid p_c = (1/n) Σ p_i without owners.
+        """
+        if not (isinstance(sensor_range, numbers.Real) and sensor_range > 0):
+            raise ValueError(f"sensor_range must be a number > 0 m (or inf), got {sensor_range!r}")
+        source = self._readout.poses if poses is None else _pose_array(poses, "poses", self._n)
+        points = offset_points(source, self._params.offset_length).tolist()
+        centroid = [sum(p[0] for p in points) / self._n, sum(p[1] for p in points) / self._n]
+        readings = self._sensor.read([*points, centroid], float(sensor_range))
+        split = next((k for k, row in enumerate(readings) if row[0] == self._n), len(readings))
+        return SensorReadings(
+            individual=to_proximity(readings[:split], with_owners=True),
+            team=to_proximity(readings[split:], with_owners=False),
+        )
+
+    def observed_poses(
+        self, rng: np.random.Generator, position_std: float = 0.0, heading_std: float = 0.0
+    ) -> np.ndarray:
+        """The robot poses as a localisation system with Gaussian errors would report them.
+
+        Args:
+            rng: noise source (``numpy.random.default_rng(seed)``): same seed, same noise.
+            position_std: standard deviation of the x and y errors [m]. Paper's lidar
+                localisation: about 0.034 m.
+            heading_std: standard deviation of the heading error [rad].
+
+        Returns:
+            Noisy poses (x, y, θ), shape (n, 3); the world's true state is unchanged.
+        """
+        return noisy_poses(self._readout.poses, rng, position_std, heading_std)
