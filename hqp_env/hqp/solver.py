@@ -171,17 +171,21 @@ class DecompositionError(RuntimeError):
 
 
 def _svd(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Full SVD M = U diag(s) Vᵀ by LAPACK's dgesvd, called through scipy's thin wrapper.
+    """Full SVD M = U diag(s) Vᵀ by LAPACK, called through scipy's thin wrappers.
 
     For the small matrices of a control step this costs a third to a half of
-    ``numpy.linalg.svd``, whose Python-side checks dominate at these sizes.
+    ``numpy.linalg.svd``, whose Python-side checks dominate at these sizes. The
+    divide-and-conquer driver (dgesdd, twice as fast as dgesvd from 60 x 64 up) is tried
+    first and the QR-iteration driver (dgesvd) if it does not converge.
     """
     m, r = M.shape
     if m == 0 or r == 0:
         return np.eye(m), np.zeros(0), np.eye(r)
-    U, s, Vt, info = lapack.dgesvd(M)
+    U, s, Vt, info = lapack.dgesdd(M)
     if info != 0:
-        raise DecompositionError(f"LAPACK dgesvd did not converge (info = {info})")
+        U, s, Vt, info = lapack.dgesvd(M)
+    if info != 0:
+        raise DecompositionError(f"LAPACK's SVD did not converge (info = {info})")
     return U, s, Vt
 
 
