@@ -6,6 +6,10 @@ consistent commands, it prints the median wall time of ``World.step`` and of ``W
 and the real-time factor dt / step time of the world alone. The project's target is a
 real-time factor of at least 200 with the controller in the loop, so the world step alone
 should stay well under 250 µs.
+
+Most of a step is Python, not the solver: before each of the 10 substeps every robot's
+wheel forces are computed from its velocity (3 pymunk reads) and set with its groove's
+heading (3 writes); the readout reads every body once more.
 """
 
 from __future__ import annotations

@@ -50,8 +50,17 @@ class Readout:
             -ẋ sin θ + ẏ cos θ (positive to the left); 0 for a perfect unicycle.
         wheel_speeds_commanded: (ω_l, ω_r) [rad/s] of the commands before saturation, (n, 2).
         wheel_speeds_achieved: (ω_l, ω_r) [rad/s] the wheels turn at the end of the period,
-            after saturation and actuator lag, (n, 2).
+            after saturation and actuator lag, (n, 2): the wheels' own rotation (what an
+            encoder reads), not the ground speed of their contact points divided by r. The
+            contact points move at ρ r ω - ``wheel_slip`` along the heading (ρ r the actual
+            radius).
         contacts: the pairs that touched during the period.
+        wheel_slip: longitudinal slip speed of each wheel at the end of the period, (left,
+            right) [m/s], (n, 2): rim speed ρ r ω (actual radius ρ r) minus the ground speed
+            of the contact point along the heading. Its force is k times it, saturated at
+            half the traction limit (:mod:`hqp_env.world.robots`); it stays near 0 while
+            the robot follows its wheels and grows when something holds it back. ``None``
+            only in readouts built by hand.
     """
 
     time: float
@@ -63,6 +72,7 @@ class Readout:
     wheel_speeds_commanded: np.ndarray
     wheel_speeds_achieved: np.ndarray
     contacts: Contacts
+    wheel_slip: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for value in vars(self).values():

@@ -1,16 +1,46 @@
-r"""Husky-like robots as pymunk box bodies, driven by (v, ω) through pymunk's tank idiom.
+r"""Husky-like robots as pymunk box bodies, driven by two wheels with a linear slip-force law.
 
-Each robot body is joined to an invisible kinematic *control body* by a ``PivotJoint`` at the
-robot centre (``max_bias = 0``, ``max_force`` = traction limit) and a ``GearJoint``
-(``max_bias = 0``, ``max_force`` = turning-torque limit). Before every physics substep the
-control body gets the velocity v h(θ̂) and the angular velocity ω, where h(θ) = (cos θ, sin θ)
-is the heading and θ̂ = θ + θ̇ h_sub the heading at which pymunk solves the velocities (pymunk
-moves the bodies first, then solves). The joints then pull the robot centre's velocity
-towards v along the heading and its yaw rate towards ω with at most the traction force and
-torque: the robot follows the unicycle model with no lateral slip while the limits hold, and
-slips when something (an obstacle, the payload, another robot) pushes harder. With
-``max_bias = 0`` the joints correct velocities only, so the control body's position does not
-matter.
+**Longitudinal: wheel forces.** Each robot has a left and a right wheel at (0, ±b/2) in its
+frame (b the full track, :class:`~hqp_env.params.ControllerParams`). Before every physics
+substep, with h(θ) = (cos θ, sin θ) the heading, v_f = (ẋ, ẏ)·h the robot centre's forward
+speed and θ̇ its yaw rate, the ground speeds of the wheels' contact points along the heading
+are v_l = v_f - θ̇ b / 2 and v_r = v_f + θ̇ b / 2, and each wheel pushes along the heading with
+
+.. math:: F_w = \operatorname{clamp}\big(k\,(s_w - v_w),\; -F_{\max}/2,\; F_{\max}/2\big),
+          \qquad w \in \{l, r\},
+
+where s_w = ρ r ω_w is the rim speed the wheel model gives (:mod:`hqp_env.world.wheels`:
+saturation, lag, actual radius ρ r), s_w - v_w the longitudinal slip speed, k
+:attr:`RobotSpec.slip_stiffness` and F_max the traction limit (times the robot's
+``traction_scale``). The body gets the force (F_l + F_r) h at its centre and the yaw torque
+(F_r - F_l) b / 2: the same as the two forces at the contact points, so the largest yaw
+torque is F_max b / 2. This is a tyre at low slip, or a motor's velocity loop, whose force
+grows with the velocity error and saturates: a robot alone follows a wheel-speed step with
+time constant m / (2k) (0.05 s by default) and yaw time constant 2 I / (k b²) (0.07 s)
+while the force stays below the limit. With the payload pinned, commands whose motion the
+pins allow cost the pins about k times their (small) mismatch, plus the part of the
+robots' own inertia that the lagging drive leaves to them when the formation accelerates
+or the robots swing round; inconsistent commands drive the pins to F_max. pymunk clears
+forces after each step, so they are set before every substep, from the velocities at its
+start (explicit: :func:`check_stiffness` keeps that stable).
+
+**Lateral: no slip, a constraint.** Each robot body is joined to an invisible kinematic
+*control body* by a ``GrooveJoint``: a groove on the control body along its local x-axis,
+± :data:`GROOVE_HALF_LENGTH` long, and the pivot at the robot centre. Inside the groove,
+chipmunk's groove joint solves the 2-D point constraint of a pivot but keeps only the
+impulse along the groove's normal (cpGrooveJoint.c, ``grooveConstrain``), so it removes
+only the velocity of the robot centre across the groove. The control body never moves
+(zero velocity, infinite mass: its position and the groove's offset do not matter) and
+before every substep its angle is set to θ̂ = θ + θ̇ h_sub, the heading at which pymunk
+solves the velocities (it moves the bodies first, then solves). With ``max_bias = 0`` the
+joint corrects velocities only, never positions, and with ``max_force`` = the traction
+limit the robot slides sideways when pushed harder than that (an obstacle, another robot).
+The wheel forces use the same θ̂. The longitudinal and lateral limits are independent (no
+friction circle).
+
+Turning, the groove turns the velocity by θ̇ h_sub each substep by dropping its component
+across the new heading, a relative loss (θ̇ h_sub)² / 2 that the wheels make up with a
+steady slip v θ̇² h_sub m / (4 k): 7e-5 of the speed at 0.8 rad/s with the defaults.
 """
 
 from __future__ import annotations
@@ -24,12 +54,20 @@ import pymunk
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
-__all__ = ["RobotSpec", "TankDrive"]
+__all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check_stiffness"]
 
-# The properties' own setters: a plain ``body.velocity = ...`` also runs pymunk's per-instance
+GROOVE_HALF_LENGTH = 1.0e6
+"""Half length [m] of the lateral constraint's groove: far longer than any run travels."""
+
+# The properties' own accessors: a plain ``body.force = ...`` also runs pymunk's per-instance
 # ``__setattr__`` hook, which doubles the cost of the writes made before every substep.
-_set_velocity = pymunk.Body.velocity.fset
-_set_angular_velocity = pymunk.Body.angular_velocity.fset
+_get_position = pymunk.Body.position.fget
+_get_velocity = pymunk.Body.velocity.fget
+_get_angle = pymunk.Body.angle.fget
+_get_angular_velocity = pymunk.Body.angular_velocity.fget
+_set_force = pymunk.Body.force.fset
+_set_torque = pymunk.Body.torque.fset
+_set_angle = pymunk.Body.angle.fset
 
 
 @dataclass(frozen=True)
@@ -40,10 +78,15 @@ class RobotSpec:
         length: body extent along the heading [m]. Husky: 0.99 m.
         width: body extent across the heading [m]. Husky: 0.57 m.
         mass: [kg]. Husky: 46 kg.
-        traction_limit: largest force [N] the wheels can put on the ground, the drive pivot's
-            ``max_force``. *Ours*: 270 N ≈ μ m g with μ = 0.6.
-        torque_limit: largest yaw torque [N m] the wheels can put on the ground, the drive
-            gear's ``max_force``. *Ours*: 77 N m ≈ traction_limit · b / 2.
+        traction_limit: largest force [N] the wheels can put on the ground: each wheel's
+            longitudinal force is clamped to ± half of it, and it is the lateral no-slip
+            constraint's ``max_force``. The largest yaw torque is then traction_limit · b / 2
+            (77 N m for the Husky track). *Ours*: 270 N ≈ μ m g with μ = 0.6.
+        slip_stiffness: k [N s/m], longitudinal force of one wheel per m/s of slip speed
+            (rim speed minus contact-point ground speed) below the traction limit. *Ours*:
+            460 N s/m = m / (2 τ) with τ = 0.05 s, the time constant of a lone robot
+            following a wheel-speed step; a slip of (traction_limit / 2) / k ≈ 0.29 m/s
+            saturates a wheel.
         contact_friction: Coulomb friction coefficient of the body's sides against obstacles
             and other robots (pymunk multiplies the two shapes' coefficients). *Ours*: 0.5.
     """
@@ -52,21 +95,71 @@ class RobotSpec:
     width: float = 0.57
     mass: float = 46.0
     traction_limit: float = 270.0
-    torque_limit: float = 77.0
+    slip_stiffness: float = 460.0
     contact_friction: float = 0.5
 
     def __post_init__(self) -> None:
         check_spec_fields(self, zero_allowed=("contact_friction",))
 
 
-class TankDrive:
-    """The robots' bodies in a space, and their drives.
+def check_stiffness(spec: RobotSpec, moment: float, track_width: float, substep: float) -> None:
+    r"""Raise ValueError unless the explicit slip-force law is stable and does not overshoot.
+
+    The force is held over a substep h, so a lone robot's slip speed shrinks by the factor
+    1 - 2 k h / m per substep and its yaw-rate error by 1 - k b² h / (2 I): both steps must
+    be at most 1.
+
+    Args:
+        spec: the robot, with its mass m and slip stiffness k.
+        moment: I [kg m²], the body's moment of inertia about its centre.
+        track_width: b [m].
+        substep: h [s].
+    """
+    k = spec.slip_stiffness
+    forward = 2.0 * k * substep / spec.mass
+    turning = k * track_width**2 * substep / (2.0 * moment)
+    if max(forward, turning) > 1.0:
+        raise ValueError(
+            f"RobotSpec.slip_stiffness = {k} N s/m is too stiff for the physics substep "
+            f"h = {substep} s: 2 k h / m = {forward:.3g} and k b² h / (2 I) = {turning:.3g} "
+            "must be <= 1, or a wheel's force overshoots the slip it corrects; use more "
+            "substeps or a smaller slip_stiffness"
+        )
+
+
+@dataclass(frozen=True)
+class DriveState:
+    """The robot centres' motion and the wheels' slips, arrays of n rows.
+
+    Attributes:
+        poses: (x, y, θ) [m, m, rad], (n, 3); θ is pymunk's continuous body angle (not
+            wrapped).
+        velocities: (ẋ, ẏ, θ̇) [m/s, m/s, rad/s], (n, 3).
+        lateral_slip: -ẋ sin θ + ẏ cos θ [m/s], (n,).
+        wheel_slip: rim speed minus contact-point ground speed along the heading, (left,
+            right) [m/s], (n, 2).
+    """
+
+    poses: np.ndarray
+    velocities: np.ndarray
+    lateral_slip: np.ndarray
+    wheel_slip: np.ndarray
+
+
+class WheelDrive:
+    """The robots' bodies in a space, their wheel forces and lateral no-slip constraints.
 
     Args:
         space: the pymunk space to add the bodies, shapes and joints to.
         poses: initial poses (x, y, θ) of the robot centres [m, m, rad], shape (n, 3).
         spec: body and drive of every robot.
-        traction_scale: per-robot factor on the traction and torque limits, shape (n,).
+        track_width: b [m], the full distance between the wheels' contact points.
+        traction_scale: per-robot factor on the traction limit, shape (n,).
+        substep: the physics substep h [s] the forces are held over.
+
+    Raises:
+        ValueError: if the slip stiffness is so high that a wheel's force would overshoot,
+            within one substep, the slip it corrects (see :func:`check_stiffness`).
     """
 
     def __init__(
@@ -74,13 +167,19 @@ class TankDrive:
         space: pymunk.Space,
         poses: np.ndarray,
         spec: RobotSpec,
+        track_width: float,
         traction_scale: np.ndarray,
+        substep: float,
     ) -> None:
         size = (spec.length, spec.width)
         moment = pymunk.moment_for_box(spec.mass, size)
+        check_stiffness(spec, moment, track_width, substep)
+        self._half_track = 0.5 * track_width
+        self._stiffness = spec.slip_stiffness
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Shape] = []
         self._controls: list[pymunk.Body] = []
+        self._wheel_limits: list[float] = []
         for (x, y, theta), scale in zip(poses.tolist(), traction_scale.tolist(), strict=True):
             body = pymunk.Body(spec.mass, moment)
             body.position = (x, y)
@@ -92,45 +191,76 @@ class TankDrive:
             control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             control.position = (x, y)
             control.angle = theta
-            traction = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-            traction.max_bias = 0.0
-            traction.max_force = spec.traction_limit * scale
-            steering = pymunk.GearJoint(control, body, 0.0, 1.0)
-            steering.max_bias = 0.0
-            steering.max_force = spec.torque_limit * scale
-            space.add(body, shape, control, traction, steering)
+            groove = pymunk.GrooveJoint(
+                control, body, (-GROOVE_HALF_LENGTH, 0.0), (GROOVE_HALF_LENGTH, 0.0), (0.0, 0.0)
+            )
+            groove.max_bias = 0.0
+            groove.max_force = spec.traction_limit * scale
+            space.add(body, shape, control, groove)
             self.bodies.append(body)
             self.shapes.append(shape)
             self._controls.append(control)
+            self._wheel_limits.append(0.5 * spec.traction_limit * scale)
+        self._robots = list(zip(self.bodies, self._controls, self._wheel_limits, strict=True))
 
-    def set_turn_rates(self, twists: list[list[float]]) -> None:
-        """Give every control body its yaw rate ω [rad/s], from rows (v, ω)."""
-        for control, (_, turn) in zip(self._controls, twists, strict=True):
-            _set_angular_velocity(control, turn)
-
-    def set_forward_speeds(self, twists: list[list[float]], substep: float) -> None:
-        """Give every control body the velocity v h(θ + θ̇ h_sub) [m/s], from rows (v, ω).
+    def push(self, rim_speeds: list[list[float]], substep: float) -> None:
+        """Set every robot's wheel force and torque, and align its groove, for one substep.
 
         Call it right before each ``space.step(substep)``.
-        """
-        for body, control, (forward, _) in zip(self.bodies, self._controls, twists, strict=True):
-            heading = body.angle + body.angular_velocity * substep
-            _set_velocity(control, (forward * math.cos(heading), forward * math.sin(heading)))
 
-    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Poses, velocities and lateral slips of the robot centres.
-
-        Returns:
-            Poses (x, y, θ) [m, m, rad] and velocities (ẋ, ẏ, θ̇) [m/s, m/s, rad/s], each
-            (n, 3), and the lateral slip -ẋ sin θ + ẏ cos θ [m/s], (n,). θ is pymunk's
-            continuous body angle: it is not wrapped, so it has no jumps.
+        Args:
+            rim_speeds: rows (s_l, s_r) [m/s], the wheels' rim speeds ρ r ω over the substep.
+            substep: the physics substep h_sub [s].
         """
-        poses, velocities, slips = [], [], []
-        for body in self.bodies:
-            x, y = body.position
-            vx, vy = body.velocity
-            theta = body.angle
-            poses.append((x, y, theta))
-            velocities.append((vx, vy, body.angular_velocity))
-            slips.append(vy * math.cos(theta) - vx * math.sin(theta))
-        return np.array(poses), np.array(velocities), np.array(slips)
+        k, half_track = self._stiffness, self._half_track
+        cos, sin = math.cos, math.sin
+        for (body, control, limit), (left, right) in zip(self._robots, rim_speeds, strict=True):
+            rate = _get_angular_velocity(body)
+            heading = _get_angle(body) + rate * substep
+            c = cos(heading)
+            s = sin(heading)
+            vx, vy = _get_velocity(body)
+            forward = vx * c + vy * s
+            turn = rate * half_track
+            force_left = k * (left - forward + turn)
+            force_right = k * (right - forward - turn)
+            if force_left > limit:
+                force_left = limit
+            elif force_left < -limit:
+                force_left = -limit
+            if force_right > limit:
+                force_right = limit
+            elif force_right < -limit:
+                force_right = -limit
+            total = force_left + force_right
+            _set_force(body, (total * c, total * s))
+            _set_torque(body, (force_right - force_left) * half_track)
+            _set_angle(control, heading)
+
+    def state(self, rim_speeds: np.ndarray) -> DriveState:
+        """The robot centres' poses, velocities and lateral slips, and the wheel slips.
+
+        Args:
+            rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, (n, 2).
+        """
+        half_track = self._half_track
+        rows = []
+        for body, (left, right) in zip(self.bodies, rim_speeds.tolist(), strict=True):
+            x, y = _get_position(body)
+            vx, vy = _get_velocity(body)
+            theta = _get_angle(body)
+            rate = _get_angular_velocity(body)
+            c, s = math.cos(theta), math.sin(theta)
+            forward = vx * c + vy * s
+            turn = rate * half_track
+            lateral = vy * c - vx * s
+            rows.append(
+                (x, y, theta, vx, vy, rate, lateral, left - forward + turn, right - forward - turn)
+            )
+        table = np.array(rows)
+        return DriveState(
+            poses=table[:, 0:3],
+            velocities=table[:, 3:6],
+            lateral_slip=table[:, 6],
+            wheel_slip=table[:, 7:9],
+        )

@@ -1,4 +1,4 @@
-r"""From commanded (v, ω) to the motion the wheels really give (method.md section 5).
+r"""From commanded (v, ω) to the speeds the wheels really turn at (method.md section 5).
 
 For each robot and control period, with r the assumed wheel radius and b the full track
 (:class:`~hqp_env.params.ControllerParams`):
@@ -7,10 +7,15 @@ For each robot and control period, with r the assumed wheel radius and b the ful
 2. saturation: each wheel is clipped on its own to [ω_min, ω_max], as a motor driver does
    (this can change the curvature of the path, not only the speed);
 3. first-order actuator lag τ (a disturbance, 0 = none): the wheel speeds follow
-   ω(t) = ω_sat + (ω(t_0) - ω_sat) e^{-(t - t_0)/τ} exactly; over each physics substep of
-   length h the robot moves with the wheels' mean speed over that substep;
-4. wheel-radius error (a disturbance): the robot moves with (v, ω) of the actual radius
-   ρ r, i.e. ρ times the (v, ω) of the assumed radius.
+   ω(t) = ω_sat + (ω(t_0) - ω_sat) e^{-(t - t_0)/τ} exactly; each physics substep of
+   length h uses the wheels' mean speed over that substep;
+4. wheel-radius error (a disturbance): the wheels' rims move at s = ρ r ω over the ground
+   if they do not slip, with ρ r the actual radius; the controller assumes r.
+
+The rim speeds s = (s_l, s_r) drive the wheel forces (:mod:`hqp_env.world.robots`): a
+wheel pushes in proportion to s minus the ground speed of its contact point, so the robot
+reaches the unicycle motion of the rim speeds, (v, ω) = ((s_l + s_r) / 2, (s_r - s_l) / b),
+only as fast as its traction allows, and not at all when the payload's pins hold it back.
 """
 
 from __future__ import annotations
@@ -19,7 +24,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
 from hqp_env.params import ControllerParams
 
 __all__ = ["WheelModel", "WheelPlan"]
@@ -30,13 +34,14 @@ class WheelPlan(NamedTuple):
 
     Attributes:
         commanded: wheel speeds (ω_l, ω_r) [rad/s] of the commands, before saturation, (n, 2).
-        twists: achieved (v, ω) [m/s, rad/s] of the robots' centres per substep, shape
-            (substeps, n, 2); a single row (1, n, 2) when no robot has a lag, since the motion
-            is then constant over the period.
+        rim_speeds: rim speeds (s_l, s_r) = ρ r ω̄ [m/s] per substep, with ω̄ the wheels' mean
+            speed over the substep and ρ r their actual radius, shape (substeps, n, 2); a
+            single row (1, n, 2) when no robot has a lag, since they are then constant over
+            the period.
     """
 
     commanded: np.ndarray
-    twists: np.ndarray
+    rim_speeds: np.ndarray
 
 
 class WheelModel:
@@ -57,7 +62,10 @@ class WheelModel:
         substep: float,
     ) -> None:
         self._params = params
-        self._ratio = wheel_radius_ratio[:, np.newaxis]
+        self._radius = params.wheel_radius * wheel_radius_ratio[:, np.newaxis]
+        # (v, ω) @ this = (ω_l, ω_r), kinematics.wheel_speeds in one product.
+        half_track = 0.5 * params.track_width
+        self._to_wheels = np.array([[1.0, 1.0], [-half_track, half_track]]) / params.wheel_radius
         lagged = actuator_lag > 0
         self._lagged = bool(np.any(lagged))
         decay = np.zeros_like(actuator_lag)
@@ -69,6 +77,11 @@ class WheelModel:
         self.speeds = np.zeros((actuator_lag.shape[0], 2))
         """Achieved wheel speeds (ω_l, ω_r) [rad/s] at the end of the last period, (n, 2)."""
 
+    @property
+    def rim_speeds(self) -> np.ndarray:
+        """Rim speeds ρ r ω [m/s] of :attr:`speeds`, (n, 2)."""
+        return self._radius * self.speeds
+
     def plan(self, commands: np.ndarray, substeps: int) -> WheelPlan:
         """Advance the wheels by one control period of ``substeps`` substeps.
 
@@ -77,12 +90,13 @@ class WheelModel:
             substeps: number of physics substeps in the period.
 
         Returns:
-            The commanded wheel speeds and the achieved twists; :attr:`speeds` becomes the
-            wheel speeds at the end of the period.
+            The commanded wheel speeds and the rim speeds per substep; :attr:`speeds` becomes
+            the wheel speeds at the end of the period.
         """
         p = self._params
-        commanded = wheel_speeds(commands, p.wheel_radius, p.track_width)
-        saturated = np.clip(commanded, p.wheel_speed_min, p.wheel_speed_max)
+        commanded = commands @ self._to_wheels
+        # The same as np.clip, at half its cost on these small arrays.
+        saturated = np.minimum(np.maximum(commanded, p.wheel_speed_min), p.wheel_speed_max)
         if self._lagged:
             powers = self._decay[np.newaxis] ** np.arange(substeps + 1)[:, np.newaxis, np.newaxis]
             gap = self.speeds - saturated
@@ -91,5 +105,4 @@ class WheelModel:
         else:
             means = saturated[np.newaxis]
             self.speeds = saturated
-        flat = unicycle_from_wheel_speeds(means.reshape(-1, 2), p.wheel_radius, p.track_width)
-        return WheelPlan(commanded, flat.reshape(means.shape) * self._ratio)
+        return WheelPlan(commanded, means * self._radius)

@@ -5,8 +5,9 @@ a fixed number of physics substeps h = dt / substeps with a fixed number of solv
 in a single-threaded pymunk space, so the same inputs give bit-identical runs. Per period:
 
 1. the commands (v, ω) go through the wheels (:mod:`hqp_env.world.wheels`): saturation,
-   optional lag and wheel-radius error;
-2. before each substep every robot's control body is set from the achieved (v, ω)
+   optional lag and wheel-radius error give every wheel's rim speed per substep;
+2. before each substep every robot gets its wheel force and torque from the slip between
+   rim and ground, and its lateral no-slip constraint is aligned with its heading
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
 """
@@ -30,7 +31,7 @@ from hqp_env.world.layers import OBSTACLE_FILTER, Layer
 from hqp_env.world.obstacles import Obstacle, build_shapes
 from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.readouts import Contacts, Readout, SensorReadings
-from hqp_env.world.robots import RobotSpec, TankDrive
+from hqp_env.world.robots import RobotSpec, WheelDrive
 from hqp_env.world.sensing import ObstacleSensor, noisy_poses, to_proximity
 from hqp_env.world.wheels import WheelModel
 
@@ -121,11 +122,13 @@ class World:
         self._space = pymunk.Space(threaded=False)
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
         self._space.collision_slop = float(collision_slop)
-        self._drive = TankDrive(
+        self._drive = WheelDrive(
             self._space,
             initial,
             robot if robot is not None else RobotSpec(),
+            self._params.track_width,
             resolved.traction_scale,
+            self._substep,
         )
         obstacle_of_shape = self._add_obstacles()
         self._sensor = ObstacleSensor(self._space, obstacle_of_shape)
@@ -231,17 +234,13 @@ class World:
             ValueError: if the commands have the wrong shape or are not finite.
         """
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
-        twists = plan.twists.tolist()
-        lagged = len(twists) > 1
-        rows = twists if lagged else twists * self._substeps
-        drive, space, substep = self._drive, self._space, self._substep
+        rims = plan.rim_speeds.tolist()
+        rows = rims if len(rims) > 1 else rims * self._substeps
+        push, step, substep = self._drive.push, self._space.step, self._substep
         self._contacts.start_period()
-        drive.set_turn_rates(rows[0])
-        for k, row in enumerate(rows):
-            if lagged and k > 0:
-                drive.set_turn_rates(row)
-            drive.set_forward_speeds(row, substep)
-            space.step(substep)
+        for row in rows:
+            push(row, substep)
+            step(substep)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout
@@ -262,18 +261,19 @@ class World:
         return array
 
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
-        poses, velocities, slip = self._drive.state()
+        drive = self._drive.state(self._wheels.rim_speeds)
         payload = self._payload
         return Readout(
             time=self._steps * self._dt,
-            poses=poses,
-            velocities=velocities,
+            poses=drive.poses,
+            velocities=drive.velocities,
             payload_pose=payload.pose() if payload is not None else None,
             pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
-            lateral_slip=slip,
+            lateral_slip=drive.lateral_slip,
             wheel_speeds_commanded=commanded,
             wheel_speeds_achieved=self._wheels.speeds.copy(),
             contacts=contacts,
+            wheel_slip=drive.wheel_slip,
         )
 
     def sense(self, sensor_range: float, poses: ArrayLike | None = None) -> SensorReadings:

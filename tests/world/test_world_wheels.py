@@ -22,7 +22,7 @@ def run(world: World, command, steps: int):
 
 
 def test_too_fast_command_is_saturated_at_both_wheels():
-    readout = run(World([(0.0, 0.0, 0.0)]), [(2.0, 0.0)], 20)
+    readout = run(World([(0.0, 0.0, 0.0)]), [(2.0, 0.0)], 40)
     np.testing.assert_allclose(readout.wheel_speeds_commanded, [[2.0 / R, 2.0 / R]])
     np.testing.assert_array_equal(readout.wheel_speeds_achieved, [[6.0, 6.0]])
     np.testing.assert_allclose(readout.velocities[0], (6.0 * R, 0.0, 0.0), atol=1e-12)
@@ -37,7 +37,9 @@ def test_sharp_turn_saturates_only_the_outer_wheel():
     np.testing.assert_allclose(readout.wheel_speeds_achieved, [[left, PARAMS.wheel_speed_max]])
     v, omega = unicycle_from_wheel_speeds(readout.wheel_speeds_achieved, R, B)[0]
     vx, vy, rate = readout.velocities[0]
-    np.testing.assert_allclose((math.hypot(vx, vy), rate), (v, omega), rtol=1e-9)
+    # The speed keeps a steady slip of v ω² h m / (4 k) (test_world_drive): 2e-4 here.
+    np.testing.assert_allclose(math.hypot(vx, vy), v, rtol=5e-4)
+    np.testing.assert_allclose(rate, omega, rtol=1e-9)
     assert omega < 2.0  # clipping one wheel also reduced the curvature
 
 
@@ -59,23 +61,29 @@ def test_achieved_wheel_speeds_stay_within_the_limits(v, omega, lag, ratio):
     inside = (wheels >= PARAMS.wheel_speed_min) & (wheels <= PARAMS.wheel_speed_max)
     if lag == 0.0:
         np.testing.assert_allclose(model.speeds[inside], wheels[inside])
-    np.testing.assert_allclose(
-        plan.twists[-1, 1], unicycle_from_wheel_speeds(model.speeds, R, B)[1]
-    )
+    # The last substep's rim speeds are those of the wheel speeds at the end of the period
+    # for the robot without lag; with a lag they lie between the period's start and end.
+    np.testing.assert_allclose(plan.rim_speeds[-1, 1], R * model.speeds[1])
+    np.testing.assert_allclose(model.rim_speeds, R * np.array([[ratio], [1.0]]) * model.speeds)
 
 
 def test_wheel_radius_error_makes_the_robot_travel_further():
-    # Two robots side by side; the second one's wheels are 10 % larger than assumed. The speed
-    # and turn rate are low enough for the start to stay within the traction and torque limits.
+    # Two robots side by side; the second one's wheels are 10 % larger than assumed. The
+    # wheel slips stay below the traction limit, where the drive is linear: from rest, 10 %
+    # faster rims give 10 % more speed at every instant, so 10 % more distance.
     start = np.array([(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)])
     disturbances = Disturbances(wheel_radius_ratio=(1.0, 1.1))
-    straight = run(World(start, disturbances=disturbances), [(0.02, 0.0), (0.02, 0.0)], 60)
+    straight = run(World(start, disturbances=disturbances), [(0.2, 0.0), (0.2, 0.0)], 60)
     nominal, larger = straight.poses[:, 0] - start[:, 0]
-    assert nominal > 0.05
+    assert nominal > 0.5
     np.testing.assert_allclose(larger / nominal, 1.1, rtol=1e-9)
-    turning = run(World(start, disturbances=disturbances), [(0.0, 0.05), (0.0, 0.05)], 60)
+    np.testing.assert_allclose(straight.velocities[:, 0], (0.2, 0.22), rtol=1e-9)
+    turning = run(World(start, disturbances=disturbances), [(0.0, 0.5), (0.0, 0.5)], 60)
     nominal, larger = turning.poses[:, 2]
     np.testing.assert_allclose(larger / nominal, 1.1, rtol=1e-9)
+    np.testing.assert_allclose(turning.velocities[:, 2], (0.5, 0.55), rtol=1e-9)
+    # The encoders still read the commanded wheel speeds: the error is invisible to them.
+    np.testing.assert_allclose(turning.wheel_speeds_achieved[0], turning.wheel_speeds_achieved[1])
 
 
 def test_actuator_lag_follows_the_first_order_response():
@@ -99,6 +107,7 @@ def test_traction_scale_limits_the_acceleration():
     command = [(0.9, 0.0)]
     full = World([(0.0, 0.0, 0.0)]).step(command)
     slippery = World([(0.0, 0.0, 0.0)], disturbances=Disturbances(traction_scale=0.5)).step(command)
-    # From rest, the drive pivot pushes with at most the traction limit for the whole period.
+    # From rest, each wheel pushes with half the (scaled) traction limit for the whole period:
+    # the slip stays above (limit / 2) / k, 0.29 m/s (0.15 m/s slippery).
     np.testing.assert_allclose(full.velocities[0, 0], 270.0 * 0.05 / 46.0, rtol=1e-9)
     np.testing.assert_allclose(slippery.velocities[0, 0], 0.5 * 270.0 * 0.05 / 46.0, rtol=1e-9)
