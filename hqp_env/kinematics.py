@@ -44,12 +44,9 @@ def offset_jacobian_blocks(theta: np.ndarray, offset_length: float) -> np.ndarra
 
 def stacked_offset_jacobian(theta: np.ndarray, offset_length: float) -> np.ndarray:
     """J_x = blockdiag(B(θ_1), ..., B(θ_n)), shape (2n, 2n), eq. (6): (ṗ_1, ..., ṗ_n) = J_x u."""
-    n = theta.shape[0]
-    blocks = offset_jacobian_blocks(theta, offset_length)
-    jx = np.zeros((n, 2, n, 2))
-    index = np.arange(n)
-    jx[index, :, index, :] = blocks
-    return jx.reshape(2 * n, 2 * n)
+    poses = np.zeros((theta.shape[0], 3))
+    poses[:, 2] = theta
+    return OffsetKinematics(theta.shape[0], offset_length).evaluate(poses)[1]
 
 
 def wheel_speeds(commands: np.ndarray, wheel_radius: float, track_width: float) -> np.ndarray:
@@ -72,8 +69,8 @@ def unicycle_from_wheel_speeds(
 class OffsetKinematics:
     """Offset points and J_x of n robots in one pass, for the control loop.
 
-    Same results as :func:`offset_points` and :func:`stacked_offset_jacobian`, with the cosines
-    computed once and J_x's 4n non-zeros written through indices prepared at construction.
+    The offset points of :func:`offset_points` and J_x, with the cosines computed once and
+    J_x's 4n non-zeros written through indices prepared at construction.
 
     Args:
         n: number of robots.

@@ -38,17 +38,19 @@ def test_offset_point_velocity_is_b_theta_u(n):
     jx = stacked_offset_jacobian(poses[:, 2], l)
     np.testing.assert_allclose(jx @ commands.ravel(), numeric.ravel(), atol=1e-8)
     fast_points, fast_jx = OffsetKinematics(n, l).evaluate(poses)
-    np.testing.assert_array_equal(fast_jx, jx)
+    np.testing.assert_allclose(fast_jx @ commands.ravel(), numeric.ravel(), atol=1e-8)
     np.testing.assert_allclose(fast_points, offset_points(poses, l), atol=1e-15)
 
 
 def test_stacked_jacobian_is_block_diagonal_with_determinant_l_per_robot():
     theta = np.array([0.1, -2.0, 3.0])
     jx = stacked_offset_jacobian(theta, 0.4)
+    blocks = offset_jacobian_blocks(theta, 0.4)
     for i in range(3):
         for j in range(3):
             block = jx[2 * i : 2 * i + 2, 2 * j : 2 * j + 2]
             if i == j:
+                np.testing.assert_allclose(block, blocks[i], atol=1e-15)
                 assert np.linalg.det(block) == pytest.approx(0.4)
             else:
                 assert not block.any()
