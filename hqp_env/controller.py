@@ -99,10 +99,10 @@ class TransportController:
         self.wheel_limits = wheel_limit_constraints(
             self.n, p.wheel_radius, p.track_width, p.wheel_speed_min, p.wheel_speed_max
         )
+        for array in self.wheel_limits:
+            array.setflags(write=False)
         if p.team_safety_distance is None:
-            q = self.formation.shape
-            radius = float(np.linalg.norm(q - q.mean(axis=0), axis=1).max())
-            self.team_safety_distance = radius + p.individual_safety_distance
+            self.team_safety_distance = self.formation.radius + p.individual_safety_distance
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
@@ -152,7 +152,7 @@ class TransportController:
             levels = [formation_level, self._navigation_level(points, jx, goal, team)]
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
         if result.success:
-            commands = result.x.reshape(self.n, 2)
+            commands = result.x.reshape(self.n, 2).copy()
         else:
             commands = np.zeros((self.n, 2))
         return ControlOutput(commands, self.stage, error_norm, result, not result.success)

@@ -4,8 +4,8 @@
 start near (2.5, -2.0, 0°), form the square (S1), switch to carrying (S2) and drive to
 (12, -4, 90°) past a round obstacle, then back. Printed: per leg, the S1 duration, the largest
 inter-distance error during S2 (after the switch transient), the final position and heading
-errors, the smallest obstacle clearance, the largest wheel speed and the median control-step
-time.
+errors, the smallest obstacle clearance, the largest wheel speed and the number of solver
+fallbacks; then the mean wall time per simulated step (controller, simulator and logging).
 """
 
 from __future__ import annotations
@@ -35,17 +35,18 @@ def _start_poses(seed: int, offset_length: float) -> np.ndarray:
     return poses + rng.normal(0.0, [0.1, 0.1, 0.1], (4, 3))
 
 
-def _leg_summary(name: str, log: KinematicLog, controller: TransportController) -> str:
+def _leg_summary(name: str, log: KinematicLog, controller: TransportController, dt: float) -> str:
     carrying = np.array([stage is Stage.CARRYING for stage in log.stages])
     p = controller.params
     switch = int(np.argmax(carrying)) if carrying.any() else len(carrying)
+    forming_time = switch * dt if carrying.any() else float("nan")
     settled = carrying.copy()
-    settled[: switch + round(1.0 / (log.times[1] - log.times[0]))] = False
+    settled[: switch + round(1.0 / dt)] = False
     s2_error = np.abs(log.formation_errors[settled]).max() if settled.any() else float("nan")
     wheels = np.abs(wheel_speeds(log.commands.reshape(-1, 2), p.wheel_radius, p.track_width))
     final = log.navigation_errors[-1]
     return (
-        f"{name:<8} {log.times[switch] - log.times[0]:>7.2f} {s2_error:>12.2e} "
+        f"{name:<8} {forming_time:>7.2f} {s2_error:>12.2e} "
         f"{np.hypot(final[0], final[1]):>10.2e} {np.degrees(abs(final[2])):>10.3f} "
         f"{log.clearances.min():>10.3f} {wheels.max():>10.3f} {int(log.fallbacks.sum()):>9d}"
     )
@@ -73,11 +74,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     for name, goal in (("out", GOAL), ("back", START)):
         log = run_kinematic(controller, simulator, goal, args.leg_time, sensor_range=3.0)
         steps += len(log.times)
-        print(_leg_summary(name, log, controller))
+        print(_leg_summary(name, log, controller, args.dt))
     wall = time.perf_counter() - start
     print(
-        f"S2 |e|: largest inter-distance error 1 s after the switch; wheel: largest wheel "
-        f"speed [rad/s] (limit {controller.params.wheel_speed_max}); "
+        f"S1: time to the switch (nan: never); S2 |e|: largest inter-distance error from 1 s "
+        f"after the switch; wheel: largest wheel speed [rad/s] (limit "
+        f"{controller.params.wheel_speed_max}); fallback: solver failures; "
         f"{steps} steps in {wall:.2f} s ({wall / steps * 1e6:.0f} us per simulated step)"
     )
 

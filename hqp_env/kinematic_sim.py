@@ -38,12 +38,13 @@ def disc_proximity(
         queries: query points [m], shape (q, 2).
         centers: disc centres [m], shape (k, 2).
         radii: disc radii [m], shape (k,).
-        sensor_range: largest signed distance [m] that is sensed.
+        sensor_range: signed distances [m] below this are sensed (strictly, as pymunk's
+            query in the world).
         with_owners: record the query index of every reading (individual readings).
     """
     offset = queries[:, None, :] - centers[None, :, :]
     gap = np.linalg.norm(offset, axis=2)
-    query_index, disc_index = np.nonzero(gap - radii[None, :] <= sensor_range)
+    query_index, disc_index = np.nonzero(gap - radii[None, :] < sensor_range)
     normals = (
         offset[query_index, disc_index] / np.maximum(gap[query_index, disc_index], 1e-12)[:, None]
     )
@@ -79,9 +80,9 @@ class KinematicSimulator:
                 f"{self.obstacle_centers.shape[0]} obstacle centres but "
                 f"{self.obstacle_radii.shape[0]} radii; give one radius per centre"
             )
-        if np.any(self.obstacle_radii <= 0):
+        if not np.all(self.obstacle_radii > 0):
             raise ValueError(f"obstacle radii must be > 0, got {self.obstacle_radii.tolist()}")
-        if dt <= 0:
+        if not dt > 0:
             raise ValueError(f"dt must be > 0 s, got {dt}")
         self.dt = dt
         self.time = 0.0

@@ -21,6 +21,7 @@ __all__ = [
     "offset_points",
     "stacked_offset_jacobian",
     "unicycle_from_wheel_speeds",
+    "wheel_matrix",
     "wheel_speeds",
 ]
 
@@ -49,11 +50,15 @@ def stacked_offset_jacobian(theta: np.ndarray, offset_length: float) -> np.ndarr
     return OffsetKinematics(theta.shape[0], offset_length).evaluate(poses)[1]
 
 
+def wheel_matrix(wheel_radius: float, track_width: float) -> np.ndarray:
+    """W with (ω_l, ω_r) = W (v, ω), eq. (21): W = [[1, -b/2], [1, b/2]] / r, shape (2, 2)."""
+    half = 0.5 * track_width
+    return np.array([[1.0, -half], [1.0, half]]) / wheel_radius
+
+
 def wheel_speeds(commands: np.ndarray, wheel_radius: float, track_width: float) -> np.ndarray:
     """Wheel angular speeds (ω_l, ω_r) [rad/s], shape (n, 2), of commands (v, ω), eq. (21)."""
-    v, omega = commands[:, 0], commands[:, 1]
-    half_turn = 0.5 * track_width * omega
-    return np.column_stack((v - half_turn, v + half_turn)) / wheel_radius
+    return commands @ wheel_matrix(wheel_radius, track_width).T
 
 
 def unicycle_from_wheel_speeds(

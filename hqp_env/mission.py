@@ -18,10 +18,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from hqp_env.controller import Stage, TransportController
+from hqp_env.controller import ControlOutput, Stage, TransportController
 from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Scenario
-from hqp_env.world import World
+from hqp_env.world import Readout, SensorReadings, World
 
 __all__ = ["MissionLog", "run_mission"]
 
@@ -46,8 +46,8 @@ class MissionLog:
         formation_errors: d - d* per edge of the true offset points after the period [m],
             (T, m).
         navigation_errors: true (p_c - p_d, wrap(ψ - ψ_d)) after the period, (T, 3).
-        nearest_obstacle: smallest signed distance [m] of a sensed obstacle to an offset point
-            (what the controller saw; inf when nothing was in range), (T,).
+        nearest_obstacle: smallest signed distance [m] of a sensed obstacle to an offset point,
+            from the noisy poses the controller saw (inf when nothing was in range), (T,).
         solver_iterations: piqp iterations of the step, (T,).
         fallbacks: steps where the solver failed and the zero command was sent, (T,).
         edges: the formation edges (i, j) of ``formation_errors``, (m, 2).
@@ -121,21 +121,21 @@ def run_mission(
         position_tolerance: distance [m] of the centroid to a goal that counts as reached.
         heading_tolerance: heading error [rad] that counts as reached. *Ours*: 2°.
         controller: the controller to run (the HQP controller built from the scenario by
-            default); anything with the :class:`TransportController` interface.
+            default); anything with the :class:`TransportController` interface. It is reset
+            to the scenario's starting stage.
 
     Returns:
         The mission's log.
     """
-    if position_tolerance <= 0 or heading_tolerance <= 0:
+    if not (position_tolerance > 0 and heading_tolerance > 0):
         raise ValueError(
             f"goal tolerances must be > 0, got {position_tolerance} m and {heading_tolerance} rad"
         )
     params = scenario.params
     start = Stage.CARRYING if scenario.payload_mounted else Stage.FORMING
     if controller is None:
-        controller = TransportController(
-            scenario.shape, scenario.heading_weights, params, stage=start
-        )
+        controller = TransportController(scenario.shape, scenario.heading_weights, params)
+    controller.reset(start)
     world = World(
         scenario.robots,
         obstacles=scenario.obstacles,
@@ -210,7 +210,17 @@ _ROW_FIELDS = (
 )
 
 
-def _record(rows, readout, output, goal, controller, points, navigation_error, readings) -> None:
+def _record(
+    rows: dict[str, list],
+    readout: Readout,
+    output: ControlOutput,
+    goal: int,
+    controller: TransportController,
+    points: np.ndarray,
+    navigation_error: np.ndarray,
+    readings: SensorReadings,
+) -> None:
+    """Append one period's row of every time series."""
     n = readout.poses.shape[0]
     rows["stages"].append(_STAGE_CODE[output.stage])
     rows["goal_index"].append(goal)

@@ -153,3 +153,26 @@ def test_minimally_rigid_edges_carry_a_large_team():
     assert np.abs(full.formation.evaluate(final_points)[1]).max() < 1e-3
     assert np.abs(log.navigation_errors[-1]).max() < 1e-3
     assert within_wheel_limits(log.commands, controller.params)
+
+
+def test_an_svd_failure_also_falls_back_to_the_zero_command(monkeypatch):
+    import hqp_env.hqp.solver as solver_module
+
+    def no_convergence(M):
+        return None, None, None, 1
+
+    monkeypatch.setattr(solver_module.lapack, "dgesdd", no_convergence)
+    monkeypatch.setattr(solver_module.lapack, "dgesvd", no_convergence)
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    output = controller.step(perturbed_start(seed=0, spread=0.0), [1.0, 0.0, 0.0])
+    assert output.fallback and not output.result.success
+    np.testing.assert_array_equal(output.commands, np.zeros((4, 2)))
+
+
+def test_commands_are_the_callers_to_keep():
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    output = controller.step(perturbed_start(seed=0, spread=0.0), [1.0, 0.0, 0.0])
+    x = output.result.x.copy()
+    output.commands[:] = 0.0
+    np.testing.assert_array_equal(output.result.x, x)
+    assert not controller.wheel_limits[0].flags.writeable

@@ -187,3 +187,31 @@ def test_solver_reuses_its_piqp_setup_when_the_shape_repeats():
 def test_malformed_problems_raise_clear_errors(levels, G, h, message):
     with pytest.raises(ValueError, match=message):
         solve_hqp(levels, G, h)
+
+
+def test_an_svd_failure_is_reported_as_failed(monkeypatch):
+    import hqp_env.hqp.solver as solver_module
+
+    def no_convergence(M):
+        return None, None, None, 1
+
+    monkeypatch.setattr(solver_module.lapack, "dgesdd", no_convergence)
+    monkeypatch.setattr(solver_module.lapack, "dgesvd", no_convergence)
+    result = solve_hqp([Level(A=np.eye(2), b=vec(1.0, 1.0))])
+    assert result.status is HQPStatus.FAILED
+    assert "SVD did not converge" in result.message
+    assert np.isnan(result.x).all()
+
+
+def test_reports_describe_the_problem_as_solved_even_if_the_caller_edits_it_later():
+    b = vec(1.0, 1.0)
+    result = solve_hqp([Level(A=np.eye(2), b=b)])
+    b[:] = 100.0
+    assert result.levels[0].residual < TOL
+
+
+def test_objectives_of_any_scale_keep_their_rank():
+    for scale in (1e-9, 1.0, 1e200):
+        result = solve_hqp([Level(A=scale * np.eye(2), b=scale * vec(1.0, 2.0))])
+        assert result.success
+        np.testing.assert_allclose(result.x, [1.0, 2.0], rtol=1e-12)

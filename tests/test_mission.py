@@ -15,8 +15,9 @@ def test_hqp_reaches_every_goal_of_the_built_in_scenarios_without_collision(name
     assert log.collision_steps == 0
     assert not log.fallbacks.any()
     params = scenario.params
-    wheels = np.abs(log.wheel_speeds_achieved)
-    assert wheels.max() <= max(abs(params.wheel_speed_min), params.wheel_speed_max) + 1e-6
+    asked = log.wheel_speeds_commanded
+    assert asked.min() >= params.wheel_speed_min - 1e-6
+    assert asked.max() <= params.wheel_speed_max + 1e-6
     carrying = log.stages == 2
     assert carrying.any() and np.isfinite(log.mount_time)
     assert np.all(np.isfinite(log.pin_forces[log.times >= log.mount_time + log.dt]))

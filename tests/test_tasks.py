@@ -43,7 +43,10 @@ def test_formation_jacobian_matches_finite_differences(n, edges):
         points = random_shape(rng, n)
         jacobian, error = task.evaluate(points)
         np.testing.assert_allclose(jacobian, numeric_jacobian(task.distances, points), atol=1e-7)
-        np.testing.assert_allclose(error, task.distances(points) - task.desired_distances)
+        explicit = [np.linalg.norm(points[j] - points[i]) for i, j in task.edges]
+        np.testing.assert_allclose(task.distances(points), explicit, rtol=1e-14)
+        desired = [np.linalg.norm(task.shape[j] - task.shape[i]) for i, j in task.edges]
+        np.testing.assert_allclose(error, np.subtract(explicit, desired), atol=1e-14)
 
 
 @pytest.mark.parametrize("n", SIZES)

@@ -5,7 +5,13 @@ import pytest
 
 from hqp_env import ControllerParams, TransportController
 from hqp_env.kinematic_sim import KinematicSimulator
-from hqp_env.tasks import FormationTask, NavigationTask, Proximity
+from hqp_env.tasks import (
+    FormationTask,
+    NavigationTask,
+    Proximity,
+    individual_avoidance,
+    team_avoidance,
+)
 
 SQUARE = [[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]]
 FRONT = [0.5, 0.5, 0.0, 0.0]
@@ -95,3 +101,18 @@ def test_malformed_readings_and_simulator_input():
         KinematicSimulator(np.zeros((2, 3)), [[0.0, 0.0]], [0.0])
     with pytest.raises(ValueError, match="finite"):
         KinematicSimulator([[0.0, np.nan, 0.0]])
+
+
+@pytest.mark.parametrize("owners", [[-1], [4], [0.5]])
+def test_individual_readings_must_name_existing_robots(owners):
+    readings = Proximity(np.zeros((1, 2)), np.ones(1), np.array([[1.0, 0.0]]), np.array(owners))
+    with pytest.raises(ValueError, match=r"owners must be robot indices in 0..3"):
+        individual_avoidance(4, readings, 1.0, 0.5)
+
+
+def test_team_readings_with_owners_are_rejected():
+    readings = Proximity(
+        np.zeros((1, 2)), np.ones(1), np.array([[1.0, 0.0]]), np.zeros(1, dtype=np.intp)
+    )
+    with pytest.raises(ValueError, match="pass them as `individual`"):
+        team_avoidance(4, readings, 1.0, 0.5)

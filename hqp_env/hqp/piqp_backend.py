@@ -53,12 +53,16 @@ class PiqpBackend:
         eps_infeasible: piqp's tolerance on primal and dual infeasibility certificates.
             piqp's default, 1e-4, declares badly scaled but feasible QPs (a row 1e-4 the size
             of the others) infeasible.
+        kkt_primal_tol: an iteration-limited solve is still accepted when its primal
+            residual is below this, its dual residual below ``kkt_dual_tol`` times
+            (1 + the largest cost-gradient entry) and its μ below ``kkt_complementarity_tol``
+            (see ``_converged_without_gap``).
+        kkt_dual_tol: see ``kkt_primal_tol``.
+        kkt_complementarity_tol: see ``kkt_primal_tol``.
         max_cached_shapes: how many (variables, rows) shapes keep a set-up solver.
 
-    A solve that stops at the iteration limit is still accepted when its iterate meets the
-    KKT conditions to ``kkt_primal_tol`` (primal residual), ``kkt_dual_tol`` (dual residual,
-    relative to the cost gradient) and ``kkt_complementarity_tol`` (μ): see
-    ``_converged_without_gap``.
+    With these defaults no solve failed on 13,000 random hierarchical problems (the generator
+    of tests/test_hqp_properties.py).
 
     Attributes:
         solve_seconds: wall time spent inside piqp's update, setup and solve calls [s],
@@ -75,6 +79,9 @@ class PiqpBackend:
         max_iter: int = 200,
         preconditioner_iter: int = 0,
         eps_infeasible: float = 1e-8,
+        kkt_primal_tol: float = 5e-8,
+        kkt_dual_tol: float = 1e-7,
+        kkt_complementarity_tol: float = 1e-9,
         max_cached_shapes: int = 64,
     ) -> None:
         self._settings = {
@@ -88,11 +95,9 @@ class PiqpBackend:
             "eps_dual_inf": eps_infeasible,
         }
         self._max_cached = max_cached_shapes
-        self.kkt_primal_tol = 5e-8
-        self.kkt_dual_tol = 1e-7
-        self.kkt_complementarity_tol = 1e-9
-        # Tolerances measured on 13,000 random hierarchical problems (tests/
-        # test_hqp_properties.py's generator): with them no solve failed.
+        self.kkt_primal_tol = kkt_primal_tol
+        self.kkt_dual_tol = kkt_dual_tol
+        self.kkt_complementarity_tol = kkt_complementarity_tol
         self._solvers: dict[tuple[int, int], piqp.DenseSolver] = {}
         self.solve_seconds = 0.0
         self.solve_count = 0

@@ -38,8 +38,8 @@ def _pair(
         return None, None
     if matrix is None or vector is None:
         raise ValueError(f"{where}: give both {names} or neither")
-    m = np.asarray(matrix, dtype=float)
-    v = np.asarray(vector, dtype=float)
+    m = np.array(matrix, dtype=float)
+    v = np.array(vector, dtype=float)
     if m.ndim != 2 or v.ndim != 1 or m.shape[0] != v.shape[0]:
         raise ValueError(
             f"{where}: {names} must be a matrix (k, n_x) and a vector (k,), got shapes "
@@ -53,7 +53,9 @@ def _pair(
 def validated_problem(
     levels: Sequence[Level], G: object, h: object
 ) -> tuple[list[Level], np.ndarray | None, np.ndarray | None, int]:
-    """Check shapes and values; return float levels, G, h and the number of variables.
+    """Check shapes and values; return float copies of the levels, G, h and the variable count.
+
+    Copies, so that the lazily computed reports see the problem as it was solved.
 
     Raises:
         ValueError: naming the level and the array that is wrong.

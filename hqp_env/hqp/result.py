@@ -21,7 +21,7 @@ class HQPStatus(enum.Enum):
     SOLVED = "solved"
     #: the hard constraints G x <= h admit no point.
     INFEASIBLE = "infeasible"
-    #: piqp stopped without a solution (iteration limit, numerics).
+    #: piqp stopped without a solution (iteration limit, numerics), or LAPACK's SVD failed.
     FAILED = "failed"
 
 

@@ -30,11 +30,10 @@ cascade.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
@@ -154,8 +153,8 @@ class _LeastSquaresStep:
         self.M = descent.project(A)
         self.c = b - A @ descent.x
         U, s, Vt = _svd(self.M)
-        flat = A.ravel()
-        rank = int(np.count_nonzero(s > RANK_TOL * math.sqrt(flat @ flat)))
+        # BLAS's dnrm2 scales as it sums: no overflow even for entries of 1e200.
+        rank = int(np.count_nonzero(s > RANK_TOL * blas.dnrm2(A.ravel())))
         self.z = ((self.c @ U)[:rank] / s[:rank]) @ Vt[:rank]
         self.kernel = Vt[rank:].T
 
@@ -213,7 +212,9 @@ class HQPSolver:
         Never raises for a solver failure: the result's status says what happened and x is
         NaN. Raises ValueError for malformed input, unless ``check`` is False: a caller that
         builds float arrays of consistent shapes and finite values itself (the controller)
-        may skip the checks, which cost about a fifth of a small solve.
+        may skip the checks and the copies, which cost about a fifth of a small solve; such a
+        caller must then not modify the arrays before reading the result's reports, which
+        are computed from them on first access.
         """
         if check:
             checked, G, h, n_x = validated_problem(levels, G, h)
@@ -286,7 +287,7 @@ class HQPSolver:
         x = descent.point(step.z)
         if not descent.admits(x) or (C is not None and (C @ x > d + FEASIBILITY_TOL).any()):
             return False
-        descent.x = x
+        descent.x, descent.feasible = x, True
         descent.narrow(step.kernel)
         if C is not None:
             descent.keep(C, d)

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 import pymunk
 
+from hqp_env.tasks import FormationTask
 from hqp_env.world.obstacles import Box, Obstacle, build_shapes
 from hqp_env.world.robots import RobotSpec
 
@@ -120,5 +121,5 @@ def passing_clearance(shape: np.ndarray, payload_margin: float, safety_distance:
         payload_margin: the plate's margin m [m] (``PayloadSpec.margin``).
         safety_distance: d_s [m] (``ControllerParams.individual_safety_distance``).
     """
-    reach = float(np.linalg.norm(shape - shape.mean(axis=0), axis=1).max())
+    reach = FormationTask(shape).radius
     return max(reach + safety_distance, math.sqrt(2.0) * (reach + payload_margin))

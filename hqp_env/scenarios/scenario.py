@@ -35,7 +35,13 @@ from hqp_env.scenarios.codec import (
     spec_from_data,
     spec_to_data,
 )
-from hqp_env.scenarios.geometry import ObstacleMap, footprint, overlapping_footprints, placed_shape
+from hqp_env.scenarios.geometry import (
+    ObstacleMap,
+    footprint,
+    overlapping_footprints,
+    passing_clearance,
+    placed_shape,
+)
 from hqp_env.tasks import FormationTask, NavigationTask, wrap_angle
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
@@ -270,8 +276,20 @@ class Scenario:
 
     @property
     def params(self) -> ControllerParams:
-        """``ControllerParams(**controller)``."""
-        return ControllerParams(**self.controller)
+        """``ControllerParams(**controller)``, with the team safety distance of the payload.
+
+        Unless ``controller`` sets ``team_safety_distance``, it is the passing clearance of
+        :func:`~hqp_env.scenarios.geometry.passing_clearance`, which keeps the payload plate
+        clear as well as the offset points (the controller alone, not knowing the plate,
+        would take R + d_si).
+        """
+        params = ControllerParams(**self.controller)
+        if params.team_safety_distance is not None:
+            return params
+        clearance = passing_clearance(
+            self.shape, self.payload.margin, params.individual_safety_distance
+        )
+        return dataclasses.replace(params, team_safety_distance=clearance)
 
     def _start_points(self) -> np.ndarray:
         """Offset points of the start robot poses [m], shape (n, 2)."""

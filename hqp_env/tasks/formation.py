@@ -89,7 +89,7 @@ class FormationTask:
         shape: np.ndarray | Sequence[Sequence[float]],
         edges: Literal["complete", "minimal"] | Sequence[Sequence[int]] = "complete",
     ) -> None:
-        q = np.asarray(shape, dtype=float)
+        q = np.array(shape, dtype=float)
         if q.ndim != 2 or q.shape[1] != 2 or q.shape[0] < 2:
             raise ValueError(f"shape must be an (n, 2) array with n >= 2, got shape {q.shape}")
         if not np.all(np.isfinite(q)):
@@ -102,6 +102,7 @@ class FormationTask:
                 f"shape points {i} and {j} coincide at {q[i].tolist()}; every robot needs its "
                 "own place in the formation"
             )
+        q.setflags(write=False)
         self.shape = q
         self.n = q.shape[0]
         self.edges = self._edge_array(edges)
@@ -136,6 +137,11 @@ class FormationTask:
                 f"the edge set fixes only {rank} of the {2 * self.n - 3} shape degrees of freedom "
                 "(a collinear shape or too few edges); use a non-collinear shape or more edges"
             )
+
+    @property
+    def radius(self) -> float:
+        """Largest distance [m] of a desired point from the desired shape's centroid."""
+        return float(np.linalg.norm(self.shape - self.shape.mean(axis=0), axis=1).max())
 
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Inter-distances d_ij [m] over the edge set, shape (m,), for points of shape (n, 2)."""

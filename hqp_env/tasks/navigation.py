@@ -43,7 +43,7 @@ class NavigationTask:
         heading_weights: np.ndarray | Sequence[float],
         reference_shape: np.ndarray | Sequence[Sequence[float]],
     ) -> None:
-        a = np.asarray(heading_weights, dtype=float)
+        a = np.array(heading_weights, dtype=float)
         q = np.asarray(reference_shape, dtype=float)
         if a.ndim != 1 or q.ndim != 2 or q.shape != (a.shape[0], 2):
             raise ValueError(
@@ -58,6 +58,7 @@ class NavigationTask:
                 f"heading_weights must sum to 1, got sum {a.sum():.12g}; divide them by their sum"
             )
         self.n = n
+        a.setflags(write=False)
         self.heading_weights = a
         self._w = a - 1.0 / n
         if np.abs(self._w).max() < 1e-9:

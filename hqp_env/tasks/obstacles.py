@@ -67,8 +67,16 @@ def individual_avoidance(
     n: int, readings: Proximity, gain: float, safety_distance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows -n_oi^T ṗ_i <= λ_oi (d_oi - d_si) for every reading, as (C of shape (m, 2n), d)."""
-    if readings.owners is None:
+    owners = readings.owners
+    if owners is None:
         raise ValueError("individual avoidance needs readings with owners (robot indices)")
+    if len(readings) and (
+        owners.dtype.kind not in "iu" or int(owners.min()) < 0 or int(owners.max()) >= n
+    ):
+        raise ValueError(
+            f"individual readings' owners must be robot indices in 0..{n - 1}, got "
+            f"{owners.tolist()}"
+        )
     m = len(readings)
     rows = np.zeros((m, 2 * n))
     index = np.arange(m)
@@ -81,6 +89,11 @@ def team_avoidance(
     n: int, readings: Proximity, gain: float, safety_distance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows -n_ot^T ṗ_c <= λ_ot (d_ot - d_st) for every reading, as (C of shape (m, 2n), d)."""
+    if readings.owners is not None:
+        raise ValueError(
+            "team readings are taken from the centroid and have no owners; these look like "
+            "individual readings (pass them as `individual`)"
+        )
     rows = np.empty((len(readings), n, 2))
     rows[:] = (-1.0 / n) * readings.normals[:, None, :]
     return rows.reshape(len(readings), 2 * n), gain * (readings.distances - safety_distance)

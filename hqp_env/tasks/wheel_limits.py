@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hqp_env.kinematics import wheel_matrix
+
 __all__ = ["wheel_limit_constraints"]
 
 
@@ -20,7 +22,7 @@ def wheel_limit_constraints(
     n: int, wheel_radius: float, track_width: float, speed_min: float, speed_max: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """J_lim (4n, 2n) and ω_lim (4n,) with J_lim u <= ω_lim, speeds in rad/s."""
-    half = 0.5 * track_width
-    block = np.array([[1.0, -half], [1.0, half], [-1.0, half], [-1.0, -half]]) / wheel_radius
+    wheels = wheel_matrix(wheel_radius, track_width)
+    block = np.vstack((wheels, -wheels))  # (ω_l, ω_r) <= max, -(ω_l, ω_r) <= -min
     bound = np.array([speed_max, speed_max, -speed_min, -speed_min])
     return np.kron(np.eye(n), block), np.tile(bound, n)

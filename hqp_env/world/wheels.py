@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hqp_env.kinematics import wheel_matrix
 from hqp_env.params import ControllerParams
 
 __all__ = ["WheelModel", "WheelPlan"]
@@ -63,9 +64,8 @@ class WheelModel:
     ) -> None:
         self._params = params
         self._radius = params.wheel_radius * wheel_radius_ratio[:, np.newaxis]
-        # (v, ω) @ this = (ω_l, ω_r), kinematics.wheel_speeds in one product.
-        half_track = 0.5 * params.track_width
-        self._to_wheels = np.array([[1.0, 1.0], [-half_track, half_track]]) / params.wheel_radius
+        # (v, ω) @ this = (ω_l, ω_r), as kinematics.wheel_speeds.
+        self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width).T
         lagged = actuator_lag > 0
         self._lagged = bool(np.any(lagged))
         decay = np.zeros_like(actuator_lag)

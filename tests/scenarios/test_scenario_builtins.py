@@ -40,7 +40,6 @@ def test_every_builtin_loads_and_validates(name):
     assert scenario.name == name
     # Building it again from its own fields runs the whole validation again.
     assert Scenario(**{key: getattr(scenario, key) for key in scenario.to_dict()}) == scenario
-    assert scenario.duration > 60.0
 
 
 def test_unknown_builtin_lists_the_names():

@@ -8,6 +8,7 @@ import pytest
 
 from hqp_env.params import ControllerParams
 from hqp_env.scenarios import Noise, Scenario
+from hqp_env.scenarios.geometry import passing_clearance
 from hqp_env.world import Circle, Disturbances, PayloadSpec
 
 
@@ -265,10 +266,16 @@ def test_controller_overrides_are_read_only_and_give_the_params(valid_data):
     scenario = Scenario.from_dict({**valid_data, "controller": overrides})
     overrides["position_gain"] = 2.0
     assert dict(scenario.controller) == {"position_gain": 0.7, "team_safety_distance": None}
-    assert scenario.params == ControllerParams(position_gain=0.7)
+    clearance = passing_clearance(
+        scenario.shape, scenario.payload.margin, ControllerParams().individual_safety_distance
+    )
+    assert scenario.params == ControllerParams(position_gain=0.7, team_safety_distance=clearance)
     with pytest.raises(TypeError):
         scenario.controller["heading_gain"] = 1.0  # type: ignore[index]
-    assert Scenario.from_dict(valid_data).params == ControllerParams()
+    default = Scenario.from_dict(valid_data).params
+    assert default == ControllerParams(team_safety_distance=clearance)
+    explicit = Scenario.from_dict({**valid_data, "controller": {"team_safety_distance": 3.0}})
+    assert explicit.params.team_safety_distance == 3.0
 
 
 def test_with_changes_revalidates(valid_data):
