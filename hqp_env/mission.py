@@ -2,8 +2,9 @@
 
 One control period at a time: the controller sees the robot poses (with the scenario's seeded
 localisation noise) and the obstacles sensed from them, and returns (v, ω) per robot; the
-world applies them. The payload is mounted at the controller's S1 to S2 switch (or is mounted
-from the start), and the goals are taken in order: a goal counts as reached when, in S2, the
+world applies them. The payload is mounted at the controller's S1 to S2 switch (or from the
+start), its pin holes in the desired shape placed over the formation, so the pins pull the
+robots into the exact shape; the goals are taken in order: a goal counts as reached when, in S2, the
 true formation pose is within ``position_tolerance`` and ``heading_tolerance`` of it. The run
 stops when the last goal is reached or at the scenario's duration.
 
@@ -21,6 +22,7 @@ import numpy as np
 from hqp_env.controller import ControlOutput, Stage, TransportController
 from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Scenario
+from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.world import Readout, SensorReadings, World
 
 __all__ = ["MissionLog", "run_mission"]
@@ -143,8 +145,17 @@ def run_mission(
         payload=scenario.payload,
         disturbances=scenario.disturbances,
         dt=dt,
-        payload_mounted=scenario.payload_mounted,
     )
+
+    def mount() -> None:
+        # The plate's holes are made for the desired shape: placed over the formation, they
+        # pull the robots into it exactly (what is left of ||d - d*|| at the switch).
+        points = offset_points(world.readout.poses, params.offset_length)
+        pose = controller.navigation.formation_pose(points)
+        world.mount_payload(placed_shape(scenario.shape, pose))
+
+    if scenario.payload_mounted:
+        mount()
     rng = np.random.default_rng(scenario.seed)
     noise = scenario.noise
     noisy = noise.position_std > 0 or noise.heading_std > 0
@@ -163,7 +174,7 @@ def run_mission(
         readings = world.sense(scenario.sensor_range, poses=seen)
         output = controller.step(seen, goals[goal], readings.individual, readings.team)
         if output.stage is Stage.CARRYING and not world.payload_mounted:
-            world.mount_payload()
+            mount()
             mount_time = readout.time
         rows["times"].append(readout.time)
         readout = world.step(output.commands)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hqp_env.mission import run_mission
-from hqp_env.scenarios import builtin_scenario
+from hqp_env.scenarios import builtin_scenario, random_scenario
 
 
 @pytest.mark.parametrize("name", ["sim1", "sim2", "experiment"])
@@ -59,3 +59,16 @@ def test_log_rows_line_up_and_the_payload_is_mounted_at_the_switch():
 def test_bad_tolerances_are_rejected():
     with pytest.raises(ValueError, match="tolerances must be > 0"):
         run_mission(builtin_scenario("sim1"), position_tolerance=0.0)
+
+
+@pytest.mark.parametrize("seed", [11, 13, 14, 30])
+def test_random_scenarios_are_completed_without_collision(seed):
+    # Seed 13 (six robots) once grazed an obstacle with the plate, sensed only inside the
+    # team safety distance; seeds 11, 14 and 30 (three robots) stalled a few degrees short of
+    # the goal heading while the pins held the formation error left at mounting.
+    scenario = random_scenario(seed)
+    assert scenario.sensor_range > scenario.params.team_safety_distance
+    log = run_mission(scenario)
+    assert log.reached_all_goals
+    assert log.collision_steps == 0
+    assert not log.fallbacks.any()

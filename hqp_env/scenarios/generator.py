@@ -19,7 +19,9 @@ r"""Random scenarios that a reactive controller can complete.
    the path (pymunk segment query) is drawn again.
 
 The corridor keeps the start footprints and the goal formation clear of the obstacles, and the
-resulting :class:`~hqp_env.scenarios.Scenario` validates them again.
+resulting :class:`~hqp_env.scenarios.Scenario` validates them again. The sensing range is
+``SENSOR_RANGE``, or c + ``SENSOR_MARGIN`` where that is larger, so that the team senses an
+obstacle before its safety distance c is reached.
 """
 
 from __future__ import annotations
@@ -42,6 +44,10 @@ __all__ = ["random_scenario"]
 
 _HEADING_JITTER = 0.2  # [rad], largest deviation of a start heading from the formation's
 _ATTEMPTS = 1000
+#: Sensing range [m] (*ours*): 3 m, or the passing clearance plus SENSOR_MARGIN for large
+#: teams, so obstacles are sensed before the team safety distance is reached.
+SENSOR_RANGE = 3.0
+SENSOR_MARGIN = 1.0
 
 
 def _count(value: object, name: str, low: int) -> int:
@@ -125,6 +131,7 @@ def random_scenario(
         heading_weights=weights,
         goals=goal[None, :],
         obstacles=tuple(obstacles),
+        sensor_range=max(SENSOR_RANGE, clearance + SENSOR_MARGIN),
         seed=seed,
         name=f"random-{seed}",
     )

@@ -258,6 +258,13 @@ class Scenario:
                         f"{point.round(3).tolist()} inside obstacles[{hit}] "
                         f"{self.obstacles[hit]}; move the goal or the obstacle"
                     )
+        team_safety = self.params.team_safety_distance
+        if self.obstacles and self.sensor_range <= team_safety:
+            raise ValueError(
+                f"sensor_range ({self.sensor_range} m) must exceed the team safety distance "
+                f"({team_safety:.3g} m): obstacles would be sensed only once the team is already "
+                "too close to them; raise sensor_range"
+            )
         if self.payload_mounted:
             _, distance_errors = FormationTask(self.shape).evaluate(self._start_points())
             error = float(np.linalg.norm(distance_errors))

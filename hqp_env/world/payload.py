@@ -47,7 +47,9 @@ class Payload:
     Args:
         space: the pymunk space.
         robots: the robot bodies, in robot order.
-        offset_points: the robots' offset points p_i [m], shape (n, 2).
+        pin_points: where the plate's pin holes are [m], shape (n, 2): the robots' offset
+            points, or the desired shape placed over them (then the pins pull the offset
+            points onto the holes, as a real plate does, and the formation is exact).
         offset_length: l [m], the offset of p_i ahead of the robot centre.
         spec: mass, margin and friction of the plate.
     """
@@ -56,14 +58,14 @@ class Payload:
         self,
         space: pymunk.Space,
         robots: list[pymunk.Body],
-        offset_points: np.ndarray,
+        pin_points: np.ndarray,
         offset_length: float,
         spec: PayloadSpec,
     ) -> None:
         headings = np.array([body.angle for body in robots])
         yaw = math.atan2(float(np.sum(np.sin(headings))), float(np.sum(np.cos(headings))))
         c, s = math.cos(yaw), math.sin(yaw)
-        local = offset_points @ np.array([[c, -s], [s, c]])
+        local = pin_points @ np.array([[c, -s], [s, c]])
         low = local.min(axis=0) - spec.margin
         high = local.max(axis=0) + spec.margin
         centre_local = 0.5 * (low + high)
@@ -80,7 +82,7 @@ class Payload:
         self.shape.friction = spec.contact_friction
         self.pins = [
             pymunk.PivotJoint(robot, self.body, (offset_length, 0.0), self.body.world_to_local(p))
-            for robot, p in zip(robots, offset_points.tolist(), strict=True)
+            for robot, p in zip(robots, pin_points.tolist(), strict=True)
         ]
         space.add(self.body, self.shape, *self.pins)
 

@@ -35,7 +35,10 @@ from hqp_env.world.robots import RobotSpec, WheelDrive
 from hqp_env.world.sensing import ObstacleSensor, noisy_poses, to_proximity
 from hqp_env.world.wheels import WheelModel
 
-__all__ = ["World"]
+__all__ = ["MAX_PIN_GAP", "World"]
+
+#: Farthest a pin hole may be from its robot's offset point when mounting [m] (*ours*).
+MAX_PIN_GAP = 0.1
 
 
 def _positive(value: float, name: str, hint: str) -> float:
@@ -200,25 +203,51 @@ class World:
         """The pymunk space, for drawing. Changing it breaks the world's guarantees."""
         return self._space
 
-    def mount_payload(self) -> None:
-        """Pin the payload at the robots' current offset points (the S1 to S2 switch).
+    def mount_payload(self, pin_points: ArrayLike | None = None) -> None:
+        """Pin the payload to the robots (the S1 to S2 switch).
 
         The plate starts at rest (see :mod:`hqp_env.world.payload`).
 
+        Args:
+            pin_points: world positions [m] of the plate's pin holes, shape (n, 2), each
+                within ``MAX_PIN_GAP`` of its robot's offset point: typically the desired
+                shape placed over the formation, so that the pins pull the robots into the
+                exact shape (the plate's holes are made for it). By default the holes are
+                at the current offset points, and the formation error at mounting stays.
+
         Raises:
             RuntimeError: if the payload is already mounted (check :attr:`payload_mounted`).
+            ValueError: for pin points of the wrong shape, not finite, or too far from the
+                offset points.
         """
         if self._payload is not None:
             raise RuntimeError("the payload is already mounted; check World.payload_mounted")
         points = offset_points(self._readout.poses, self._params.offset_length)
+        holes = points if pin_points is None else self._checked_pin_points(pin_points, points)
         self._payload = Payload(
-            self._space, self._drive.bodies, points, self._params.offset_length, self._payload_spec
+            self._space, self._drive.bodies, holes, self._params.offset_length, self._payload_spec
         )
         self._readout = dataclasses.replace(
             self._readout,
             payload_pose=self._payload.pose(),
             pin_forces=self._payload.pin_forces(self._substep),
         )
+
+    def _checked_pin_points(self, pin_points: ArrayLike, points: np.ndarray) -> np.ndarray:
+        holes = np.array(pin_points, dtype=float)
+        if holes.shape != points.shape or not np.isfinite(holes).all():
+            raise ValueError(
+                f"pin_points must be finite, one (x, y) per robot, shape {points.shape}; got "
+                f"{holes.shape}"
+            )
+        gaps = np.linalg.norm(holes - points, axis=1)
+        if gaps.max() > MAX_PIN_GAP:
+            robot = int(np.argmax(gaps))
+            raise ValueError(
+                f"pin hole {robot} is {gaps[robot]:.3g} m from robot {robot}'s offset point "
+                f"(at most {MAX_PIN_GAP} m); mount only once the robots are in the shape"
+            )
+        return holes
 
     def step(self, commands: ArrayLike) -> Readout:
         """Apply commands for one control period dt and report the state at its end.

@@ -274,8 +274,16 @@ def test_controller_overrides_are_read_only_and_give_the_params(valid_data):
         scenario.controller["heading_gain"] = 1.0  # type: ignore[index]
     default = Scenario.from_dict(valid_data).params
     assert default == ControllerParams(team_safety_distance=clearance)
-    explicit = Scenario.from_dict({**valid_data, "controller": {"team_safety_distance": 3.0}})
-    assert explicit.params.team_safety_distance == 3.0
+    explicit = Scenario.from_dict({**valid_data, "controller": {"team_safety_distance": 2.5}})
+    assert explicit.params.team_safety_distance == 2.5
+
+
+def test_obstacles_must_be_sensed_before_the_team_safety_distance(valid_data):
+    assert valid_data["obstacles"], "the check applies to scenarios with obstacles"
+    too_close = {**valid_data, "controller": {"team_safety_distance": 3.0}}
+    with pytest.raises(ValueError, match=r"sensor_range \(3.0 m\) must exceed the team safety"):
+        Scenario.from_dict(too_close)
+    assert Scenario.from_dict({**too_close, "sensor_range": 4.0}).sensor_range == 4.0
 
 
 def test_with_changes_revalidates(valid_data):

@@ -7,6 +7,7 @@ import pytest
 
 from hqp_env import Stage, TransportController
 from hqp_env.kinematics import offset_jacobian_blocks, offset_points
+from hqp_env.tasks import FormationTask
 from hqp_env.world import Disturbances, PayloadSpec, World
 
 
@@ -246,3 +247,43 @@ def test_hqp_controller_keeps_pin_forces_small_unlike_independent_robots(params)
     assert naive_forces.max() > 250.0
     assert naive_forces[10:].max() > 10 * after_start.max()
     assert naive_forces.mean() > 20 * hqp_forces.mean()
+
+
+def test_pin_holes_in_the_desired_shape_pull_the_robots_into_it(square_poses, params):
+    l = params.offset_length
+    corners = offset_points(square_poses, l)
+    nudged = square_poses.copy()
+    nudged[0, :2] += (0.03, -0.02)  # 3.6 cm off its corner
+    world = World(nudged, params=params)
+    world.mount_payload(corners)
+    for _ in range(40):  # 2 s at rest
+        readout = world.step(np.zeros((4, 2)))
+    square = FormationTask(corners)
+    assert np.abs(square.evaluate(offset_points(nudged, l))[1]).max() > 0.02
+    shape_error = square.evaluate(offset_points(readout.poses, l))[1]
+    assert np.abs(shape_error).max() < 2e-3, "the robots were pulled into the plate's shape"
+    holes_at_offsets = World(nudged, params=params)
+    holes_at_offsets.mount_payload()
+    for _ in range(40):
+        kept = holes_at_offsets.step(np.zeros((4, 2)))
+    drift = np.linalg.norm(offset_points(kept.poses, l)[0] - offset_points(nudged, l)[0])
+    assert drift < 1e-6, "by default the plate keeps the offsets as they are"
+
+
+@pytest.mark.parametrize(
+    ("holes", "match"),
+    [
+        (np.zeros((3, 2)), r"one \(x, y\) per robot, shape \(4, 2\)"),
+        (np.full((4, 2), np.nan), "must be finite"),
+        (None, r"pin hole 0 is 0.2 m from robot 0's offset point \(at most 0.1 m\)"),
+    ],
+)
+def test_bad_pin_holes_are_refused(square_poses, params, holes, match):
+    corners = offset_points(square_poses, params.offset_length)
+    if holes is None:
+        holes = corners.copy()
+        holes[0, 0] += 0.2
+    world = World(square_poses, params=params)
+    with pytest.raises(ValueError, match=match):
+        world.mount_payload(holes)
+    assert not world.payload_mounted
