@@ -23,6 +23,7 @@ from hqp_env.controller import ControlOutput, Stage, TransportController
 from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Scenario
 from hqp_env.scenarios.geometry import placed_shape
+from hqp_env.tasks import FormationTask, NavigationTask
 from hqp_env.world import Readout, SensorReadings, World
 
 __all__ = ["MissionLog", "run_mission"]
@@ -45,8 +46,8 @@ class MissionLog:
         wheel_speeds_commanded: (ω_l, ω_r) asked for [rad/s], (T, n, 2).
         wheel_speeds_achieved: (ω_l, ω_r) applied by the wheels [rad/s], (T, n, 2).
         contacts: robot-obstacle, payload-obstacle and robot-robot contact counts, (T, 3).
-        formation_errors: d - d* per edge of the true offset points after the period [m],
-            (T, m).
+        formation_errors: d - d* of every pair of true offset points after the period [m],
+            (T, m), edges as in ``edges``.
         navigation_errors: true (p_c - p_d, wrap(ψ - ψ_d)) after the period, (T, 3).
         nearest_obstacle: smallest signed distance [m] of a sensed obstacle to an offset point,
             from the noisy poses the controller saw (inf when nothing was in range), (T,).
@@ -123,8 +124,9 @@ def run_mission(
         position_tolerance: distance [m] of the centroid to a goal that counts as reached.
         heading_tolerance: heading error [rad] that counts as reached. *Ours*: 2°.
         controller: the controller to run (the HQP controller built from the scenario by
-            default); anything with the :class:`TransportController` interface. It is reset
-            to the scenario's starting stage.
+            default); anything with :class:`TransportController`'s ``step`` and ``reset``.
+            It is reset to the scenario's starting stage. The errors in the log are measured
+            by the runner's own tasks (every pair of robots), whatever the controller.
 
     Returns:
         The mission's log.
@@ -138,6 +140,8 @@ def run_mission(
     if controller is None:
         controller = TransportController(scenario.shape, scenario.heading_weights, params)
     controller.reset(start)
+    formation = FormationTask(scenario.shape)
+    navigation = NavigationTask(scenario.heading_weights, scenario.shape)
     world = World(
         scenario.robots,
         obstacles=scenario.obstacles,
@@ -151,7 +155,7 @@ def run_mission(
         # The plate's holes are made for the desired shape: placed over the formation, they
         # pull the robots into it exactly (what is left of ||d - d*|| at the switch).
         points = offset_points(world.readout.poses, params.offset_length)
-        pose = controller.navigation.formation_pose(points)
+        pose = navigation.formation_pose(points)
         world.mount_payload(placed_shape(scenario.shape, pose))
 
     if scenario.payload_mounted:
@@ -179,8 +183,9 @@ def run_mission(
         rows["times"].append(readout.time)
         readout = world.step(output.commands)
         points = offset_points(readout.poses, params.offset_length)
-        navigation_error = controller.navigation.evaluate(points, goals[goal])[1]
-        _record(rows, readout, output, goal, controller, points, navigation_error, readings)
+        navigation_error = navigation.evaluate(points, goals[goal])[1]
+        formation_error = formation.evaluate(points)[1]
+        _record(rows, readout, output, goal, formation_error, navigation_error, readings)
         if (
             output.stage is Stage.CARRYING
             and np.hypot(navigation_error[0], navigation_error[1]) < position_tolerance
@@ -192,7 +197,7 @@ def run_mission(
                 break
     return MissionLog(
         **{name: np.array(values) for name, values in rows.items()},
-        edges=controller.formation.edges.copy(),
+        edges=formation.edges.copy(),
         goals=goals.copy(),
         goal_times=goal_times,
         mount_time=mount_time,
@@ -226,8 +231,7 @@ def _record(
     readout: Readout,
     output: ControlOutput,
     goal: int,
-    controller: TransportController,
-    points: np.ndarray,
+    formation_error: np.ndarray,
     navigation_error: np.ndarray,
     readings: SensorReadings,
 ) -> None:
@@ -251,7 +255,7 @@ def _record(
     rows["contacts"].append(
         (len(contacts.robot_obstacle), len(contacts.payload_obstacle), len(contacts.robot_robot))
     )
-    rows["formation_errors"].append(controller.formation.evaluate(points)[1])
+    rows["formation_errors"].append(formation_error)
     rows["navigation_errors"].append(navigation_error)
     distances = readings.individual.distances
     rows["nearest_obstacle"].append(float(distances.min()) if distances.size else np.inf)
