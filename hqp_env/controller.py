@@ -15,6 +15,18 @@ u is the minimum-norm optimum of the last level. The controller starts in S1 (un
 otherwise), switches to S2 when ||d - d*|| < ``carry_threshold`` and back to S1 when
 ||d - d*|| > ``reform_threshold``. If the solver fails, the safe command u = 0 (stop, always
 within the wheel limits) is returned and ``ControlOutput.fallback`` is set.
+
+:meth:`TransportController.track` follows an outside reference command u_ref (a learned
+policy's, say) as closely as the formation allows, with the stage's obstacle rows and the
+wheel limits kept: it replaces the navigation level (S2) by::
+
+    level 1: the formation level of the step (in S1 with its individual avoidance rows)
+    level 2: min ||u - u_ref||²  s.t. the step's team avoidance rows (S2)
+    hard:    J_lim u <= ω_lim
+
+The HQP's own command u is an optimum of that stack when u_ref = u (it is optimal for level 1
+and meets the obstacle rows as well as any optimum can), so ``track(output, output.commands)``
+returns u itself.
 """
 
 from __future__ import annotations
@@ -59,6 +71,7 @@ class ControlOutput:
         formation_error: ||d - d*|| [m] at the step's state.
         result: the HQP's result (status, per-level residuals, violations, active rows).
         fallback: True when the solver failed and the safe zero command was returned.
+        levels: the stack that was solved, highest priority first (wheel limits aside).
     """
 
     commands: np.ndarray
@@ -66,6 +79,7 @@ class ControlOutput:
     formation_error: float
     result: HQPResult
     fallback: bool
+    levels: tuple[Level, ...] = ()
 
 
 class TransportController:
@@ -147,15 +161,55 @@ class TransportController:
                     self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
                 )
                 formation_level = Level(formation_level.A, formation_level.b, C @ jx, d)
-            levels = [formation_level]
+            levels = (formation_level,)
         else:
-            levels = [formation_level, self._navigation_level(points, jx, goal, team)]
+            levels = (formation_level, self._navigation_level(points, jx, goal, team))
+        return self._solved(levels, error_norm)
+
+    def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
+        """The command closest to ``reference`` that keeps the step's formation optimum.
+
+        Solves the stack of the module docstring: the formation level of ``output``'s step,
+        then min ||u - u_ref||² under the step's team avoidance rows (S2), with the wheel
+        limits hard. The formation, the obstacle rows and the wheel limits are met as well as
+        by the HQP's own command, whatever the reference.
+
+        Args:
+            output: this controller's output for the current state (from :meth:`step`).
+            reference: the command to follow, (v, ω) per robot [m/s, rad/s], shape (n, 2).
+
+        Returns:
+            The tracked command and its diagnostics; ``output`` itself when the reference is
+            its own command (the stack's optimum, see the module docstring).
+
+        Raises:
+            ValueError: for a reference of the wrong shape or with non-finite values, or an
+                output without its stack.
+        """
+        reference = np.asarray(reference, dtype=float)
+        if reference.shape != (self.n, 2) or not np.isfinite(reference).all():
+            raise ValueError(
+                f"reference must be a finite (v, ω) per robot, shape ({self.n}, 2); got shape "
+                f"{reference.shape}"
+            )
+        if not output.levels:
+            raise ValueError("output has no stack to track in; pass an output of step()")
+        if np.array_equal(reference, output.commands):
+            return output
+        formation_level = output.levels[0]
+        size = 2 * self.n
+        tracking = Level(A=np.eye(size), b=reference.reshape(size))
+        if len(output.levels) > 1 and output.levels[1].C is not None:
+            tracking = Level(tracking.A, tracking.b, output.levels[1].C, output.levels[1].d)
+        return self._solved((formation_level, tracking), output.formation_error)
+
+    def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
         if result.success:
             commands = result.x.reshape(self.n, 2).copy()
         else:
             commands = np.zeros((self.n, 2))
-        return ControlOutput(commands, self.stage, error_norm, result, not result.success)
+        return ControlOutput(commands, self.stage, error_norm, result, not result.success, levels)
 
     def _navigation_level(
         self, points: np.ndarray, jx: np.ndarray, goal: np.ndarray, team: Proximity | None

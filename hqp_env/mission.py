@@ -1,30 +1,25 @@
 """The mission runner: the controller drives the physical world through a scenario.
 
-One control period at a time: the controller sees the robot poses (with the scenario's seeded
-localisation noise) and the obstacles sensed from them, and returns (v, ω) per robot; the
-world applies them. The payload is mounted at the controller's S1 to S2 switch (or from the
-start), its pin holes in the desired shape placed over the formation, so the pins pull the
-robots into the exact shape; the goals are taken in order: a goal counts as reached when, in S2, the
-true formation pose is within ``position_tolerance`` and ``heading_tolerance`` of it. The run
-stops when the last goal is reached or at the scenario's duration.
-
-Everything a step shows is recorded in a :class:`MissionLog` of arrays, which evaluation and
-plots read. Nothing nondeterministic (no wall-clock time) goes into it: two runs of the same
-scenario give identical logs.
+The loop of :class:`~hqp_env.simulation.TransportSimulation` (S1 without the payload,
+mounting at the switch, S2 over the goals, each optionally preceded by a planner's
+waypoints), run until the last goal is reached or for the scenario's duration. Everything a
+period shows is recorded in a :class:`MissionLog` of arrays, which evaluation and plots read.
+Nothing nondeterministic (no wall-clock time) goes into it: two runs of the same scenario give
+identical logs.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from hqp_env.controller import ControlOutput, Stage, TransportController
-from hqp_env.kinematics import offset_points
+from hqp_env.controller import Stage, TransportController
 from hqp_env.scenarios import Scenario
-from hqp_env.scenarios.geometry import placed_shape
-from hqp_env.tasks import FormationTask, NavigationTask
-from hqp_env.world import Readout, SensorReadings, World
+from hqp_env.simulation import PeriodRecord, TransportSimulation
 
 __all__ = ["MissionLog", "run_mission"]
 
@@ -48,7 +43,9 @@ class MissionLog:
         contacts: robot-obstacle, payload-obstacle and robot-robot contact counts, (T, 3).
         formation_errors: d - d* of every pair of true offset points after the period [m],
             (T, m), edges as in ``edges``.
-        navigation_errors: true (p_c - p_d, wrap(ψ - ψ_d)) after the period, (T, 3).
+        navigation_errors: true (p_c - p_t, wrap(ψ - ψ_t)) after the period, for the
+            period's target t (a goal or a waypoint before it), (T, 3).
+        targets: the formation pose tracked during the period, (T, 3).
         nearest_obstacle: smallest signed distance [m] of a sensed obstacle to an offset point,
             from the noisy poses the controller saw (inf when nothing was in range), (T,).
         solver_iterations: piqp iterations of the step, (T,).
@@ -75,6 +72,7 @@ class MissionLog:
     contacts: np.ndarray
     formation_errors: np.ndarray
     navigation_errors: np.ndarray
+    targets: np.ndarray
     nearest_obstacle: np.ndarray
     solver_iterations: np.ndarray
     fallbacks: np.ndarray
@@ -105,16 +103,14 @@ class MissionLog:
     __hash__ = None  # type: ignore[assignment]
 
 
-_STAGE_CODE = {Stage.FORMING: 1, Stage.CARRYING: 2}
-
-
 def run_mission(
     scenario: Scenario,
     *,
     dt: float = 0.05,
     position_tolerance: float = 0.05,
-    heading_tolerance: float = np.radians(2.0),
+    heading_tolerance: float = math.radians(2.0),
     controller: TransportController | None = None,
+    waypoints: Sequence[ArrayLike] | None = None,
 ) -> MissionLog:
     """Run the scenario's mission in the physical world and record it.
 
@@ -127,83 +123,35 @@ def run_mission(
             default); anything with :class:`TransportController`'s ``step`` and ``reset``.
             It is reset to the scenario's starting stage. The errors in the log are measured
             by the runner's own tasks (every pair of robots), whatever the controller.
+        waypoints: per goal, positions (x, y) [m] to pass through before it (a planner's).
 
     Returns:
         The mission's log.
     """
-    if not (position_tolerance > 0 and heading_tolerance > 0):
-        raise ValueError(
-            f"goal tolerances must be > 0, got {position_tolerance} m and {heading_tolerance} rad"
-        )
-    params = scenario.params
-    start = Stage.CARRYING if scenario.payload_mounted else Stage.FORMING
-    if controller is None:
-        controller = TransportController(scenario.shape, scenario.heading_weights, params)
-    controller.reset(start)
-    formation = FormationTask(scenario.shape)
-    navigation = NavigationTask(scenario.heading_weights, scenario.shape)
-    world = World(
-        scenario.robots,
-        obstacles=scenario.obstacles,
-        params=params,
-        payload=scenario.payload,
-        disturbances=scenario.disturbances,
+    simulation = TransportSimulation(
+        scenario,
         dt=dt,
+        controller=controller,
+        waypoints=waypoints,
+        position_tolerance=position_tolerance,
+        heading_tolerance=heading_tolerance,
     )
-
-    def mount() -> None:
-        # The plate's holes are made for the desired shape: placed over the formation, they
-        # pull the robots into it exactly (what is left of ||d - d*|| at the switch).
-        points = offset_points(world.readout.poses, params.offset_length)
-        pose = navigation.formation_pose(points)
-        world.mount_payload(placed_shape(scenario.shape, pose))
-
-    if scenario.payload_mounted:
-        mount()
-    rng = np.random.default_rng(scenario.seed)
-    noise = scenario.noise
-    noisy = noise.position_std > 0 or noise.heading_std > 0
-    goals = np.asarray(scenario.goals, dtype=float)
-    goal_times = np.full(goals.shape[0], np.nan)
-    mount_time = 0.0 if scenario.payload_mounted else float("nan")
     rows: dict[str, list] = {name: [] for name in _ROW_FIELDS}
-    goal = 0
-    readout = world.readout
     for _ in range(round(scenario.duration / dt)):
-        seen = (
-            world.observed_poses(rng, noise.position_std, noise.heading_std)
-            if noisy
-            else readout.poses
-        )
-        readings = world.sense(scenario.sensor_range, poses=seen)
-        output = controller.step(seen, goals[goal], readings.individual, readings.team)
-        if output.stage is Stage.CARRYING and not world.payload_mounted:
-            mount()
-            mount_time = readout.time
-        rows["times"].append(readout.time)
-        readout = world.step(output.commands)
-        points = offset_points(readout.poses, params.offset_length)
-        navigation_error = navigation.evaluate(points, goals[goal])[1]
-        formation_error = formation.evaluate(points)[1]
-        _record(rows, readout, output, goal, formation_error, navigation_error, readings)
-        if (
-            output.stage is Stage.CARRYING
-            and np.hypot(navigation_error[0], navigation_error[1]) < position_tolerance
-            and abs(navigation_error[2]) < heading_tolerance
-        ):
-            goal_times[goal] = readout.time
-            goal += 1
-            if goal == goals.shape[0]:
-                break
+        _record(rows, simulation.advance())
+        if simulation.done:
+            break
     return MissionLog(
         **{name: np.array(values) for name, values in rows.items()},
-        edges=formation.edges.copy(),
-        goals=goals.copy(),
-        goal_times=goal_times,
-        mount_time=mount_time,
+        edges=simulation.formation.edges.copy(),
+        goals=simulation.goals.copy(),
+        goal_times=simulation.goal_times.copy(),
+        mount_time=simulation.mount_time,
         dt=dt,
     )
 
+
+_STAGE_CODE = {Stage.FORMING: 1, Stage.CARRYING: 2}
 
 _ROW_FIELDS = (
     "times",
@@ -220,26 +168,21 @@ _ROW_FIELDS = (
     "contacts",
     "formation_errors",
     "navigation_errors",
+    "targets",
     "nearest_obstacle",
     "solver_iterations",
     "fallbacks",
 )
 
 
-def _record(
-    rows: dict[str, list],
-    readout: Readout,
-    output: ControlOutput,
-    goal: int,
-    formation_error: np.ndarray,
-    navigation_error: np.ndarray,
-    readings: SensorReadings,
-) -> None:
+def _record(rows: dict[str, list], period: PeriodRecord) -> None:
     """Append one period's row of every time series."""
+    readout, output = period.readout, period.output
     n = readout.poses.shape[0]
+    rows["times"].append(period.time)
     rows["stages"].append(_STAGE_CODE[output.stage])
-    rows["goal_index"].append(goal)
-    rows["commands"].append(output.commands)
+    rows["goal_index"].append(period.target.goal_index)
+    rows["commands"].append(period.commands)
     rows["poses"].append(readout.poses)
     rows["velocities"].append(readout.velocities)
     rows["payload_poses"].append(
@@ -255,9 +198,10 @@ def _record(
     rows["contacts"].append(
         (len(contacts.robot_obstacle), len(contacts.payload_obstacle), len(contacts.robot_robot))
     )
-    rows["formation_errors"].append(formation_error)
-    rows["navigation_errors"].append(navigation_error)
-    distances = readings.individual.distances
+    rows["formation_errors"].append(period.formation_error)
+    rows["navigation_errors"].append(period.navigation_error)
+    rows["targets"].append(period.target.pose)
+    distances = period.readings.individual.distances
     rows["nearest_obstacle"].append(float(distances.min()) if distances.size else np.inf)
     rows["solver_iterations"].append(output.result.iterations)
     rows["fallbacks"].append(output.fallback)
