@@ -69,7 +69,8 @@ class ControlOutput:
         commands: (v, ω) per robot [m/s, rad/s], shape (n, 2).
         stage: the stage whose stack produced the command.
         formation_error: ||d - d*|| [m] at the step's state.
-        result: the HQP's result (status, per-level residuals, violations, active rows).
+        result: the HQP's result (status, per-level residuals, violations, active rows);
+            ``None`` from a controller that solves no HQP (a baseline).
         fallback: True when the solver failed and the safe zero command was returned.
         levels: the stack that was solved, highest priority first (wheel limits aside).
     """
@@ -77,7 +78,7 @@ class ControlOutput:
     commands: np.ndarray
     stage: Stage
     formation_error: float
-    result: HQPResult
+    result: HQPResult | None
     fallback: bool
     levels: tuple[Level, ...] = ()
 

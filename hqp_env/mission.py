@@ -48,7 +48,8 @@ class MissionLog:
         targets: the formation pose tracked during the period, (T, 3).
         nearest_obstacle: smallest signed distance [m] of a sensed obstacle to an offset point,
             from the noisy poses the controller saw (inf when nothing was in range), (T,).
-        solver_iterations: piqp iterations of the step, (T,).
+        solver_iterations: piqp iterations of the step (0 for a controller without an HQP),
+            (T,).
         fallbacks: steps where the solver failed and the zero command was sent, (T,).
         edges: the formation edges (i, j) of ``formation_errors``, (m, 2).
         goals: the scenario's goals, (k, 3).
@@ -203,5 +204,5 @@ def _record(rows: dict[str, list], period: PeriodRecord) -> None:
     rows["targets"].append(period.target.pose)
     distances = period.readings.individual.distances
     rows["nearest_obstacle"].append(float(distances.min()) if distances.size else np.inf)
-    rows["solver_iterations"].append(output.result.iterations)
+    rows["solver_iterations"].append(0 if output.result is None else output.result.iterations)
     rows["fallbacks"].append(output.fallback)
