@@ -176,3 +176,57 @@ def test_commands_are_the_callers_to_keep():
     output.commands[:] = 0.0
     np.testing.assert_array_equal(output.result.x, x)
     assert not controller.wheel_limits[0].flags.writeable
+
+
+def carrying_square(obstacle=None):
+    """An exact square in S2 heading for (5, 0), with an obstacle's readings if given."""
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    l = controller.params.offset_length
+    poses = np.column_stack((SQUARE[:, 0] - l, SQUARE[:, 1], np.zeros(4)))
+    individual = team = None
+    if obstacle is not None:
+        simulator = KinematicSimulator(poses, [obstacle[0]], [obstacle[1]], dt=0.02)
+        individual, team = simulator.sense(l, sensor_range=5.0)
+    output = controller.step(poses, [5.0, 0.0, 0.0], individual, team)
+    return controller, output
+
+
+def test_track_of_the_hqp_command_is_the_hqp_command_even_without_the_shortcut():
+    controller, output = carrying_square(obstacle=([3.0, 0.5], 0.4))
+    assert controller.track(output, output.commands) is output
+    nudged = output.commands + 1e-12
+    tracked = controller.track(output, nudged)
+    np.testing.assert_allclose(tracked.commands, output.commands, atol=1e-9)
+
+
+def test_track_follows_a_reference_that_keeps_the_formation():
+    controller, output = carrying_square()
+    forward = np.tile([0.3, 0.0], (4, 1))  # a rigid translation of the square
+    tracked = controller.track(output, forward)
+    np.testing.assert_allclose(tracked.commands, forward, atol=1e-9)
+
+
+def test_track_keeps_the_formation_wheel_limits_and_team_row_against_any_reference():
+    controller, output = carrying_square(obstacle=([3.2, 0.0], 0.5))
+    formation = output.levels[0]
+    team = output.levels[1]
+    assert team.C is not None, "the obstacle is sensed by the team"
+    hqp_residual = np.linalg.norm(formation.A @ output.commands.ravel() - formation.b)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        reference = output.commands + rng.normal(0.0, 2.0, output.commands.shape)
+        tracked = controller.track(output, reference)
+        assert not tracked.fallback
+        u = tracked.commands.ravel()
+        assert np.linalg.norm(formation.A @ u - formation.b) <= hqp_residual + 1e-7
+        assert within_wheel_limits(tracked.commands, controller.params)
+        hqp_violation = np.maximum(team.C @ output.commands.ravel() - team.d, 0).max()
+        assert np.maximum(team.C @ u - team.d, 0).max() <= hqp_violation + 1e-7
+
+
+def test_track_rejects_a_bad_reference():
+    controller, output = carrying_square()
+    with pytest.raises(ValueError, match="shape \\(4, 2\\)"):
+        controller.track(output, np.zeros(8))
+    with pytest.raises(ValueError, match="finite"):
+        controller.track(output, np.full((4, 2), np.nan))
