@@ -259,14 +259,14 @@ def _targets(goals: np.ndarray, waypoints: Sequence[ArrayLike] | None) -> tuple[
     for index, goal in enumerate(goals):
         if waypoints is not None:
             points = np.asarray(waypoints[index], dtype=float)
-            if points.size == 0:
-                continue
-            if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
+            if points.size and (
+                points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all()
+            ):
                 raise ValueError(
                     f"waypoints for goal {index} must be finite (x, y) rows, shape (k, 2); got "
                     f"{points.tolist()}"
                 )
-            for point in points:
+            for point in points.reshape(-1, 2):
                 targets.append(Target(np.array([*point, goal[2]]), index, False))
         targets.append(Target(goal.copy(), index, True))
     return tuple(targets)
