@@ -1,0 +1,103 @@
+"""One evaluation run: a scenario, a controller, optionally the planner's waypoints.
+
+:func:`execute` runs the mission with the controller wrapped in a
+:class:`~baselines.timing.TimedController` and computes its metrics; :func:`write_run` writes
+``metrics.json`` and the figures to the run's folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from baselines.figures import save_figures
+from baselines.metrics import mission_metrics
+from baselines.registry import make_controller
+from baselines.timing import TimedController
+from hqp_env.mission import MissionLog, run_mission
+from hqp_env.planning import plan_waypoints
+from hqp_env.scenarios import Scenario
+
+__all__ = [
+    "GOAL_HEADING_TOLERANCE",
+    "RunResult",
+    "RunSpec",
+    "execute",
+    "write_run",
+]
+
+GOAL_HEADING_TOLERANCE = math.radians(0.5)
+"""Heading error [rad] at which the evaluation counts a goal as reached. *Ours*: 0.5°, tighter
+than the mission runner's 2° so that the heading at the goal is a measurement (the run stops
+at the goal)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to run.
+
+    Attributes:
+        scenario: the mission.
+        controller: a name of :data:`~baselines.registry.CONTROLLER_NAMES`.
+        planner: whether the navigation tracks the planner's waypoints before each goal.
+    """
+
+    scenario: Scenario
+    controller: str
+    planner: bool = False
+
+    @property
+    def name(self) -> str:
+        """The run's folder name: ``<scenario>_<controller>[_planner]``."""
+        return f"{self.scenario.name}_{self.controller}" + ("_planner" if self.planner else "")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A finished run: its spec, log and metrics (see :mod:`baselines.metrics`)."""
+
+    spec: RunSpec
+    log: MissionLog
+    metrics: dict[str, Any]
+
+
+def execute(spec: RunSpec, *, dt: float = 0.05) -> RunResult:
+    """Run the mission of ``spec`` and compute its metrics.
+
+    Raises:
+        ValueError: for an unknown controller name, or with ``planner`` on when a leg has no
+            path (:func:`~hqp_env.planning.plan_waypoints`).
+    """
+    timed = TimedController(make_controller(spec.controller, spec.scenario))
+    waypoints = plan_waypoints(spec.scenario) if spec.planner else None
+    log = run_mission(
+        spec.scenario,
+        dt=dt,
+        controller=timed,
+        waypoints=waypoints,
+        heading_tolerance=GOAL_HEADING_TOLERANCE,
+    )
+    return RunResult(spec, log, mission_metrics(log, spec.scenario, timed.median_us))
+
+
+def write_run(result: RunResult, out_dir: Path, *, figures: bool = True) -> Path:
+    """Write ``metrics.json`` (and the figures) to ``out_dir / result.spec.name``.
+
+    Returns:
+        The run's folder.
+    """
+    folder = Path(out_dir) / result.spec.name
+    folder.mkdir(parents=True, exist_ok=True)
+    record = {
+        "scenario": result.spec.scenario.name,
+        "controller": result.spec.controller,
+        "planner": result.spec.planner,
+        **result.metrics,
+    }
+    (folder / "metrics.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    if figures:
+        save_figures(result.log, result.spec.scenario, folder, title=result.spec.name)
+    return folder

@@ -1,0 +1,94 @@
+r"""A weighted single QP: formation and navigation in one cost, priority by weights.
+
+The gain-tuning approach the paper argues against. In S2,
+
+.. math:: \min_u\; w_f \|J_f J_x u + λ_f (d - d^*)\|^2
+          + w_n \|J_n J_x u + (λ_p (p_c - p_d), λ_θ \operatorname{wrap}(θ_c - θ_d))\|^2
+          \quad \text{s.t. team avoidance}, \quad J_{lim} u \le ω_{lim},
+
+with the team avoidance rows and their softening as in the HQP's navigation level and the
+wheel limits hard; it is solved by :class:`~hqp_env.hqp.HQPSolver` with one level (plus the
+minimum-norm choice). The formation gives way to the navigation in proportion to
+w_n / w_f instead of never. In S1 there is no navigation, and the QP is the HQP's S1 level
+(formation subject to individual avoidance).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from baselines.base import BaselineController, TeamState
+from hqp_env.controller import ControlOutput, Stage
+from hqp_env.hqp import Level
+from hqp_env.params import ControllerParams
+from hqp_env.tasks import Proximity, individual_avoidance
+
+__all__ = ["WeightedQPController"]
+
+
+class WeightedQPController(BaselineController):
+    """Formation and navigation weighted in one QP, wheel limits hard.
+
+    Args:
+        shape: desired offset-point positions q_i in the formation frame [m], shape (n, 2).
+        heading_weights: a_i of the heading point, shape (n,).
+        params: geometry, limits, gains, safety distances and switching thresholds.
+        edges: formation edge set (see :class:`~hqp_env.controller.TransportController`).
+        stage: the starting stage.
+        formation_weight: w_f, > 0. *Ours*: 10.
+        navigation_weight: w_n, > 0. *Ours*: 1.
+
+    Raises:
+        ValueError: for non-positive or non-finite weights (and as the HQP controller does).
+    """
+
+    def __init__(
+        self,
+        shape: np.ndarray | Sequence[Sequence[float]],
+        heading_weights: np.ndarray | Sequence[float],
+        params: ControllerParams | None = None,
+        edges: Literal["complete", "minimal"] | Sequence[Sequence[int]] = "complete",
+        stage: Stage = Stage.FORMING,
+        *,
+        formation_weight: float = 10.0,
+        navigation_weight: float = 1.0,
+    ) -> None:
+        for name, weight in (
+            ("formation_weight", formation_weight),
+            ("navigation_weight", navigation_weight),
+        ):
+            if not (math.isfinite(weight) and weight > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {weight!r}")
+        super().__init__(shape, heading_weights, params, edges, stage)
+        self.formation_weight = float(formation_weight)
+        self.navigation_weight = float(navigation_weight)
+
+    def command(
+        self, state: TeamState, individual: Proximity | None, team: Proximity | None
+    ) -> ControlOutput:
+        """The weighted QP's optimum (the zero command and ``fallback`` if it fails)."""
+        p = self.params
+        A = state.formation_jacobian @ state.jx
+        b = -p.formation_gain * state.formation_error
+        if self.stage is Stage.FORMING:
+            level = Level(A, b)
+            if individual is not None and len(individual):
+                C, d = individual_avoidance(
+                    self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
+                )
+                level = Level(A, b, C @ state.jx, d)
+        else:
+            navigation = self._navigation_level(state.points, state.jx, state.goal, team)
+            root_f, root_n = math.sqrt(self.formation_weight), math.sqrt(self.navigation_weight)
+            level = Level(
+                np.vstack((root_f * A, root_n * navigation.A)),
+                np.concatenate((root_f * b, root_n * navigation.b)),
+                navigation.C,
+                navigation.d,
+            )
+        return dataclasses.replace(self._solved((level,), state.error_norm), levels=())
