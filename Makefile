@@ -17,7 +17,7 @@ $(VENV)/.dev: $(VENV)/.core
 	touch $@
 
 demo: $(VENV)/.core
-	$(PY) -m hqp_env.demo
+	$(PY) -m baselines.evaluate --out results
 
 test: $(VENV)/.dev
 	$(PY) -m ruff check .

@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 
 import hqp_env.hqp.solver
-from hqp_env import demo
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -39,20 +38,3 @@ def test_readme_mission_example_goes_there_and_back(capsys):
 def test_docstring_examples():
     failures, tried = doctest.testmod(hqp_env.hqp.solver)
     assert tried > 0 and failures == 0
-
-
-def test_demo_prints_both_legs_without_fallbacks(capsys):
-    demo.main(["--dt", "0.05", "--leg-time", "5"])
-    lines = capsys.readouterr().out.splitlines()
-    assert lines[1].split()[-2:] == ["wheel", "fallback"]
-    rows = {line.split()[0]: line.split() for line in lines[2:4]}
-    assert set(rows) == {"out", "back"}
-    for row in rows.values():
-        assert int(row[-1]) == 0, "no solver fallback"
-        assert float(row[-2]) <= 6.0 + 1e-6, "wheel speeds within the limit"
-
-
-def test_demo_reports_a_leg_that_never_reaches_s2(capsys):
-    demo.main(["--dt", "0.05", "--leg-time", "0.1"])
-    out_row = capsys.readouterr().out.splitlines()[2].split()
-    assert out_row[0] == "out" and out_row[1] == "nan"

@@ -1,0 +1,115 @@
+"""Environment steps per second in ``residual`` mode, with the HQP controller in the loop.
+
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/env_step.py``. For 4 robots
+(``experiment``, two obstacles) and 6 robots (``sim2``, three obstacles), both starting in
+S2 with the payload mounted, it runs ``hqp_env/Transport-v0`` with zero residuals (the HQP's
+own trajectory) for a few episodes in one process and prints the steps per second and the
+mean time per step split into:
+
+- world: :meth:`hqp_env.world.World.step` (the physics of one control period);
+- controller: :meth:`hqp_env.TransportController.step` (the HQP);
+- sensing: :meth:`hqp_env.world.World.sense`, called twice a step (the controller's
+  readings and the observation's);
+- simulation: the rest of :meth:`~hqp_env.simulation.TransportSimulation.control` and
+  :meth:`~hqp_env.simulation.TransportSimulation.advance` (noise, true errors, targets);
+- env layer: the rest, what :mod:`hqp_env.envs` adds (action, reward, termination,
+  observation without its sensing, Gymnasium's wrappers).
+
+The split wraps these methods with timers, which adds about 1 us per call; the steps per
+second are measured without the wrappers. The issue's target is 4000 steps/s
+for 4 robots.
+"""
+
+from __future__ import annotations
+
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import hqp_env  # noqa: F401 (registers the environments)
+
+CASES = ((4, "experiment"), (6, "sim2"))
+STEPS = 1500  # timed steps per case (several episodes when they end early)
+
+
+def run(env: gym.Env, steps: int) -> float:
+    """Wall time [s] of ``steps`` env steps with zero actions, resetting as episodes end."""
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return time.perf_counter() - start
+
+
+class Timer:
+    """Wraps a bound method and sums its wall time."""
+
+    def __init__(self, owner: object, name: str) -> None:
+        self.total = 0.0
+        method = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self.total += time.perf_counter() - start
+
+        setattr(owner, name, timed)
+
+
+def split(env: gym.Env, steps: int) -> dict[str, float]:
+    """Mean time per step [us] of each part of the module doc, timers installed."""
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    core = env.unwrapped.core
+    names = ("world", "controller", "sensing", "advance", "control")
+    totals = dict.fromkeys((*names, "total"), 0.0)
+    done = 0
+    while done < steps:
+        env.reset(seed=done)
+        simulation = core.simulation
+        owners = (simulation.world, simulation.controller, simulation.world, simulation, simulation)
+        methods = ("step", "step", "sense", "advance", "control")
+        timers = [Timer(owner, method) for owner, method in zip(owners, methods, strict=True)]
+        start = time.perf_counter()
+        while done < steps:
+            _, _, terminated, truncated, _ = env.step(action)
+            done += 1
+            if terminated or truncated:
+                break
+        totals["total"] += time.perf_counter() - start
+        for name, timer in zip(names, timers, strict=True):
+            totals[name] += timer.total
+    mean = {name: value / steps * 1e6 for name, value in totals.items()}
+    simulated = mean["advance"] + mean["control"]
+    inner = mean["world"] + mean["controller"] + 0.5 * mean["sensing"]
+    return {
+        "world": mean["world"],
+        "controller": mean["controller"],
+        "sensing": mean["sensing"],
+        "simulation": simulated - inner,
+        "env layer": mean["total"] - simulated - 0.5 * mean["sensing"],
+    }
+
+
+def main() -> None:
+    columns = ("world", "controller", "sensing", "simulation", "env layer")
+    print(f"{'robots':>6} {'scenario':>10} {'steps/s':>8} {'step [us]':>10}", end="")
+    print("".join(f" {name:>11}" for name in columns))
+    for n, scenario in CASES:
+        env = gym.make("hqp_env/Transport-v0", scenario=scenario, action_mode="residual")
+        run(env, 100)  # warm-up: imports, piqp set-ups, caches
+        rate = STEPS / run(env, STEPS)
+        parts = split(env, STEPS)
+        print(f"{n:>6} {scenario:>10} {rate:>8.0f} {1e6 / rate:>10.0f}", end="")
+        print("".join(f" {parts[name]:>11.0f}" for name in columns))
+        env.close()
+    print("mean times per env step [us], timed parts with their timers; one process")
+
+
+if __name__ == "__main__":
+    main()

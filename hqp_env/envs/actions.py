@@ -1,0 +1,91 @@
+r"""From a normalised action a ∈ [-1, 1]^{2n} to the commands (v, ω) sent to the robots.
+
+With s = (s_v, s_ω) the action scale, a_i = (a_{2i}, a_{2i+1}) robot i's action and u_hqp
+the HQP controller's command at the current state:
+
+- ``residual``: u = u_hqp + s ⊙ a. The world saturates every wheel on its own at
+  [ω_min, ω_max] (:mod:`hqp_env.world.wheels`), as a motor driver does.
+- ``direct``: u = s ⊙ a, saturated in the same way. The controller still runs: its stage
+  machine decides when the payload is mounted, and its command is observed.
+- ``safe_residual``: u = :meth:`~hqp_env.TransportController.track` (u_hqp + s ⊙ a), the
+  solution of the hierarchy
+
+  1. the formation level of the step, J_f J_x u = -λ_f (d - d*) in the least-squares sense
+     (in S1 under the individual avoidance rows), its optimum kept exactly;
+  2. min ||u - (u_hqp + s ⊙ a)||² under the step's team avoidance rows (S2);
+
+  with the wheel limits J_lim u <= ω_lim hard at both levels. The residual thus moves u only
+  within the formation level's optimal set: it can neither change the formation's rate
+  J_f J_x u, nor push a wheel past its limit, nor break an obstacle row the HQP's own
+  command meets. The navigation task is what the residual replaces.
+
+At a = 0 both residual modes send u_hqp itself, bit for bit (``track`` returns the HQP's
+output unchanged when the reference is its command).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hqp_env.controller import ControlOutput, TransportController
+from hqp_env.params import ControllerParams
+
+__all__ = ["RESIDUAL_FRACTION", "ActionMap", "checked_action", "largest_speeds"]
+
+RESIDUAL_FRACTION = 0.5
+"""Default residual scale as a fraction of the largest speeds (*ours*)."""
+
+
+def largest_speeds(params: ControllerParams) -> np.ndarray:
+    """(v_max [m/s], ω_max [rad/s]): v_max = r max|ω_wheel|, ω_max = 2 v_max / b."""
+    speed = params.wheel_radius * max(abs(params.wheel_speed_min), abs(params.wheel_speed_max))
+    return np.array([speed, 2.0 * speed / params.track_width])
+
+
+def checked_action(action: object, n: int, name: str = "action") -> np.ndarray:
+    """A flat action of 2n finite numbers as (n, 2) floats, clipped to [-1, 1].
+
+    Raises:
+        ValueError: for a wrong shape or a NaN or infinite entry, saying which.
+    """
+    array = np.asarray(action, dtype=float)
+    if array.shape != (2 * n,):
+        raise ValueError(
+            f"{name} must have shape ({2 * n},): (v, ω) in [-1, 1] for each of the {n} robots, "
+            f"robot after robot; got shape {array.shape}"
+        )
+    if not np.isfinite(array).all():
+        bad = np.flatnonzero(~np.isfinite(array)).tolist()
+        raise ValueError(f"{name} must be finite; entries {bad} are {array[bad].tolist()}")
+    return np.minimum(np.maximum(array, -1.0), 1.0).reshape(n, 2)
+
+
+class ActionMap:
+    """The commands of an action in one action mode (module doc).
+
+    Args:
+        mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        scale: (s_v [m/s], s_ω [rad/s]) of an action of 1.
+    """
+
+    def __init__(self, mode: str, scale: np.ndarray) -> None:
+        self.mode = mode
+        self.scale = np.asarray(scale, dtype=float)
+
+    def commands(
+        self, action: np.ndarray, output: ControlOutput, controller: TransportController
+    ) -> np.ndarray:
+        """The (v, ω) per robot [m/s, rad/s], (n, 2), for a checked (n, 2) action.
+
+        Args:
+            action: the action, from :func:`checked_action`.
+            output: the controller's output at the current state.
+            controller: the controller that produced ``output`` (for ``safe_residual``).
+        """
+        step = action * self.scale
+        if self.mode == "direct":
+            return step
+        reference = output.commands + step
+        if self.mode == "residual":
+            return reference
+        return controller.track(output, reference).commands

@@ -1,0 +1,220 @@
+"""One episode of cooperative transport, shared by the Gymnasium and PettingZoo adapters.
+
+:class:`TransportCore` owns the episode's :class:`~hqp_env.simulation.TransportSimulation`
+(the one simulation core) and adds what RL needs on top of it: actions through the action
+mode, the reward components, the safety cost, termination and truncation, and the features
+the observations are made of. Per step:
+
+1. the action is turned into commands with the controller's output at the current state
+   (:mod:`hqp_env.envs.actions`);
+2. :meth:`~hqp_env.simulation.TransportSimulation.advance` applies them for one period;
+3. the reward, cost and episode end are read from the period's record;
+4. the controller's output at the new state is computed (it is part of the observation),
+   unless the last goal has been reached.
+
+An episode ends (``terminated``) when the last goal is reached, at a contact (unless
+``terminate_on_collision`` is off) or at a formation breach (true ||d - d*|| more than
+``formation_limit`` above its value at reset); it is ``truncated`` when the time limit
+passes first.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hqp_env.controller import ControlOutput
+from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
+from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions
+from hqp_env.envs.observation import FeatureBuilder, Features
+from hqp_env.envs.reward import RewardWeights, navigation_distance, reward_terms
+from hqp_env.envs.scenario_source import ScenarioSource
+from hqp_env.kinematics import offset_points
+from hqp_env.scenarios import Scenario
+from hqp_env.simulation import TransportSimulation
+
+__all__ = ["StepOutcome", "TransportCore"]
+
+_NOISE_SEED_BOUND = 2**63 - 1
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    """What one step gives back, besides the observation.
+
+    Attributes:
+        reward: the sum of the reward components.
+        terminated: success, collision (if it terminates) or formation breach.
+        truncated: the time limit passed first.
+        info: the components and diagnostics (see :meth:`TransportCore.step`).
+    """
+
+    reward: float
+    terminated: bool
+    truncated: bool
+    info: dict[str, Any]
+
+
+class TransportCore:
+    """An episode's simulation, actions, reward and end.
+
+    Args:
+        scenario: built-in name, ``"random"``, file path or :class:`Scenario`.
+        action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        episode: start, scales, limits and slots.
+        plant: disturbances and noise.
+        weights: reward weights.
+
+    Raises:
+        ValueError: for an unknown action mode or a scenario that cannot be prepared.
+    """
+
+    def __init__(
+        self,
+        scenario: str | os.PathLike[str] | Scenario,
+        action_mode: str,
+        episode: EpisodeConfig,
+        plant: PlantOptions,
+        weights: RewardWeights,
+    ) -> None:
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+        self.action_mode = action_mode
+        self.episode = episode
+        self.weights = weights
+        self.source = ScenarioSource(scenario, episode.start, plant, episode.n_robots)
+        self.n = self.source.n
+        self._current: TransportSimulation | None = None
+        self.output: ControlOutput | None = None
+        self.finished = True
+        self._builder: FeatureBuilder | None = None
+        self._actions: ActionMap | None = None
+        self._features: Features | None = None
+        self._builder_scenario: Scenario | None = None
+        self._max_steps = 0
+        self._steps = 0
+        self._goals_reached = 0
+        self._breach_error = math.inf
+        self._distance = 0.0
+
+    @property
+    def simulation(self) -> TransportSimulation:
+        """The current episode's simulation.
+
+        Raises:
+            RuntimeError: before the first :meth:`reset`.
+        """
+        if self._current is None:
+            raise RuntimeError("the environment has no episode yet; call reset() first")
+        return self._current
+
+    def reset(self, rng: np.random.Generator) -> dict[str, Any]:
+        """Start an episode; its scenario (if random) and its noise are drawn from ``rng``.
+
+        Returns:
+            The reset info: stage, true formation error [m], time [s] and scenario name.
+        """
+        scenario = self.source.draw(rng)
+        noise = np.random.default_rng(int(rng.integers(_NOISE_SEED_BOUND)))
+        simulation = TransportSimulation(scenario, dt=self.episode.dt, rng=noise)
+        self._current = simulation
+        if scenario is not self._builder_scenario:  # a new (random) scenario, or the first
+            self._builder = FeatureBuilder(scenario, self.episode.obstacle_slots)
+            self._builder_scenario = scenario
+            scale = self.episode.action_scale
+            if scale is None:
+                fraction = 1.0 if self.action_mode == "direct" else RESIDUAL_FRACTION
+                scale = fraction * largest_speeds(scenario.params)
+            self._actions = ActionMap(self.action_mode, np.asarray(scale))
+        limit = self.episode.time_limit or scenario.duration
+        self._max_steps = math.ceil(limit / self.episode.dt - 1e-9)
+        self._steps = 0
+        self._goals_reached = 0
+        self.output = simulation.control()
+        points = offset_points(simulation.world.readout.poses, scenario.params.offset_length)
+        distances = simulation.formation.evaluate(points)[1]
+        start_error = math.sqrt(distances @ distances)
+        self._breach_error = start_error + self.episode.formation_limit
+        self._distance = self._target_distance(points)
+        self._features = None
+        self.finished = False
+        return {
+            "stage": self.output.stage.value,
+            "formation_error": start_error,
+            "time": simulation.time,
+            "scenario": scenario.name,
+        }
+
+    def step(self, action: np.ndarray) -> StepOutcome:
+        """Apply a checked (n, 2) action for one control period.
+
+        The info holds the reward components (``progress``, ``formation``, ``pin_force``,
+        ``collision``, ``success``; their sum is the reward), ``cost`` (1.0 at a contact or
+        a formation breach, else 0.0), ``is_success``, ``collided``, ``formation_breach``,
+        ``formation_error`` (true ||d - d*|| [m]), ``stage`` (``"S1"`` or ``"S2"``, the
+        stage that produced the period's command), ``goals_reached``, ``fallback`` (the
+        controller's solver failed) and ``time`` [s]. All are plain Python values.
+
+        Raises:
+            RuntimeError: before :meth:`reset` or after the episode has ended.
+        """
+        simulation = self.simulation
+        if self.finished:
+            raise RuntimeError("the episode has ended (terminated or truncated); call reset()")
+        output = self.output
+        assert output is not None and self._actions is not None
+        commands = self._actions.commands(action, output, simulation.controller)
+        record = simulation.advance(commands)
+        self._steps += 1
+        self._goals_reached += record.goal_reached
+        contacts = record.readout.contacts
+        collided = contacts.count > 0
+        succeeded = simulation.done
+        error = record.formation_error
+        error_norm = math.sqrt(error @ error)
+        breach = error_norm > self._breach_error
+        terms = reward_terms(self.weights, record, self._distance, collided, succeeded)
+        terminated = succeeded or breach or (collided and self.episode.terminate_on_collision)
+        truncated = not terminated and self._steps >= self._max_steps
+        self.finished = terminated or truncated
+        self.output = None if succeeded else simulation.control()
+        if simulation.target is record.target:
+            self._distance = navigation_distance(
+                record.navigation_error, self.weights.heading_length
+            )
+        elif not succeeded:
+            points = offset_points(record.readout.poses, simulation.params.offset_length)
+            self._distance = self._target_distance(points)
+        self._features = None
+        info: dict[str, Any] = dict(terms)
+        info.update(
+            cost=1.0 if collided or breach else 0.0,
+            is_success=succeeded,
+            collided=collided,
+            formation_breach=breach,
+            formation_error=error_norm,
+            stage=output.stage.value,
+            goals_reached=self._goals_reached,
+            fallback=output.fallback,
+            time=record.readout.time,
+        )
+        return StepOutcome(float(sum(terms.values())), terminated, truncated, info)
+
+    def features(self) -> Features:
+        """The features of the current state (computed once per step)."""
+        if self._features is None:
+            assert self._builder is not None
+            self._features = self._builder.features(self.simulation, self.output)
+        return self._features
+
+    def _target_distance(self, points: np.ndarray) -> float:
+        """D [m] of the current target at true offset points ``points``."""
+        simulation = self.simulation
+        target = simulation.target
+        assert target is not None
+        error = simulation.navigation.evaluate(points, target.pose)[1]
+        return navigation_distance(error, self.weights.heading_length)

@@ -1,0 +1,103 @@
+r"""The centralised (Gymnasium) and local (PettingZoo) observation vectors.
+
+Both are flat float32 vectors assembled from :class:`~hqp_env.envs.observation.Features`
+(n robots, k obstacle slots). Centralised, size 13 n + 3 k + 5:
+
+===================  ======  ==================================================
+entries              size    content
+===================  ======  ==================================================
+robot i, 0 <= i < n  13 n    the 10 per-robot features, then one slot: the
+                             nearest obstacle to the robot's offset point
+team obstacles       3 k     the k nearest obstacles to the centroid
+goal                 4       the goal block
+stage                1       1 in S2, 0 in S1
+===================  ======  ==================================================
+
+Local, for robot i, size 10 + 3 k + 4 (n - 1) + 5:
+
+===================  ========  ================================================
+entries              size      content
+===================  ========  ================================================
+own                  10        robot i's per-robot features
+own obstacles        3 k       the k nearest obstacles to robot i's offset point
+others               4 (n-1)   for j = i+1, ..., i+n-1 (mod n): p_j - p_i in the
+                               formation frame in 2 m, then robot j's offset-point
+                               error (columns 0, 1 of its features)
+goal                 4         the goal block
+stage                1         1 in S2, 0 in S1
+===================  ========  ================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hqp_env.envs.observation import (
+    OBSERVATION_LIMIT,
+    ROBOT_FEATURES,
+    SLOT_SIZE,
+    TEAM_SCALE,
+    Features,
+)
+
+__all__ = [
+    "centralised_observation",
+    "centralised_size",
+    "local_observations",
+    "local_size",
+    "others_index",
+]
+
+
+def centralised_size(n: int, slots: int) -> int:
+    """Length of the centralised observation for n robots and k slots."""
+    return n * (ROBOT_FEATURES + SLOT_SIZE) + SLOT_SIZE * slots + 5
+
+
+def local_size(n: int, slots: int) -> int:
+    """Length of each local observation for n robots and k slots."""
+    return ROBOT_FEATURES + SLOT_SIZE * slots + 4 * (n - 1) + 5
+
+
+def _bounded(vector: np.ndarray) -> np.ndarray:
+    return np.clip(vector, -OBSERVATION_LIMIT, OBSERVATION_LIMIT).astype(np.float32)
+
+
+def centralised_observation(features: Features) -> np.ndarray:
+    """The centralised observation (module table), float32."""
+    robots = np.concatenate((features.robots, features.robot_slots[:, 0]), axis=1)
+    return _bounded(
+        np.concatenate(
+            (robots.ravel(), features.team_slots.ravel(), features.goal, (features.stage,))
+        )
+    )
+
+
+def others_index(n: int) -> np.ndarray:
+    """Row i lists the other robots i+1, ..., i+n-1 (mod n), shape (n, n - 1)."""
+    return (np.arange(n)[:, None] + np.arange(1, n)[None, :]) % n
+
+
+def local_observations(features: Features, others: np.ndarray) -> np.ndarray:
+    """Every robot's local observation (module table), one row each, float32 (n, size).
+
+    Args:
+        features: the features of the state.
+        others: :func:`others_index` of the team.
+    """
+    n = features.robots.shape[0]
+    positions = features.positions
+    relative = (positions[others] - positions[:, None]) / TEAM_SCALE
+    neighbours = np.concatenate((relative, features.robots[others, 0:2]), axis=2)
+    shared = np.concatenate((features.goal, (features.stage,)))
+    return _bounded(
+        np.concatenate(
+            (
+                features.robots,
+                features.robot_slots.reshape(n, -1),
+                neighbours.reshape(n, -1),
+                np.broadcast_to(shared, (n, shared.shape[0])),
+            ),
+            axis=1,
+        )
+    )

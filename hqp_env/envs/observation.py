@@ -1,0 +1,206 @@
+r"""Observations in the formation frame, normalised to order 1.
+
+The formation frame F has its origin at the centroid p_c of the true offset points and its
+yaw ψ is the formation's (method.md section 3), so that robot i's desired place in it is
+q_i - q̄; vectors are expressed in F by R(ψ)ᵀ. Everything is taken from the true state after
+the last period (the world's readout), except the HQP's command, which the controller
+computes from the poses it sees (with the scenario's localisation noise). Obstacles are
+sensed from the true poses with the scenario's sensor range ρ.
+
+Per robot i (the rows of :attr:`Features.robots`):
+
+======  =========================================================================
+column  feature
+======  =========================================================================
+0, 1    offset-point error R(ψ)ᵀ (p_i - p_c) - (q_i - q̄), in 0.1 m
+2, 3    cos, sin of the heading relative to the formation's, θ_i - (θ_0 + ψ)
+4, 5    centre velocity (ẋ, ẏ) in F, in v_max = r max|ω_wheel|
+6       turn rate θ̇_i, in ω_max = 2 v_max / b
+7, 8    the HQP's command (v_i, ω_i), in (v_max, ω_max)
+9       payload pin force F_i, in 100 N (0 before mounting)
+======  =========================================================================
+
+An obstacle slot (3 numbers) describes one sensed obstacle from a query point: with d its
+signed distance and n_o the unit normal at its closest point (pointing away from it),
+π = 1 - d / ρ and the slot is (π · R(ψ)ᵀ(-n_o), π): the direction towards the obstacle in F,
+scaled by its proximity, then the proximity. An empty slot is (0, 0, 0), which a receding
+obstacle reaches continuously at d = ρ. Slots are sorted nearest first.
+
+The goal block (4 numbers) is the target's position R(ψ)ᵀ (p_t - p_c) in 10 m, then cos and
+sin of wrap(ψ_t - ψ); the target is the goal (or a waypoint before it) being tracked, and
+the goal block is zero once the last goal is reached. The stage is 1 in S2 (carrying) and 0
+in S1 (forming).
+
+Every entry is clipped to [-10, 10] (:data:`OBSERVATION_LIMIT`), far beyond its usual range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hqp_env.controller import ControlOutput, Stage
+from hqp_env.envs.actions import largest_speeds
+from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
+from hqp_env.scenarios import Scenario
+from hqp_env.simulation import TransportSimulation
+from hqp_env.tasks import NavigationTask, Proximity
+
+__all__ = [
+    "GOAL_SCALE",
+    "OBSERVATION_LIMIT",
+    "ROBOT_FEATURES",
+    "SLOT_SIZE",
+    "TEAM_SCALE",
+    "FeatureBuilder",
+    "Features",
+]
+
+OBSERVATION_LIMIT = 10.0
+"""Bound of every observation entry."""
+GOAL_SCALE = 10.0
+"""Length unit [m] of the goal position."""
+TEAM_SCALE = 2.0
+"""Length unit [m] of the other robots' relative positions in a local observation."""
+ROBOT_FEATURES = 10
+"""Columns of the per-robot table."""
+SLOT_SIZE = 3
+"""Numbers per obstacle slot."""
+
+_AS_COMPLEX = np.array([1.0, 1j])  # (x, y) rows @ this = x + iy
+
+
+@dataclass(frozen=True)
+class Features:
+    """Everything the observations are made of, at one state.
+
+    Attributes:
+        robots: the per-robot table of the module doc, (n, 10).
+        positions: offset points in the formation frame, R(ψ)ᵀ (p_i - p_c) [m], (n, 2).
+        robot_slots: obstacle slots from each robot's offset point, (n, k, 3).
+        team_slots: obstacle slots from the centroid, (k, 3).
+        goal: the goal block, (4,).
+        stage: 1.0 in S2, 0.0 in S1.
+    """
+
+    robots: np.ndarray
+    positions: np.ndarray
+    robot_slots: np.ndarray
+    team_slots: np.ndarray
+    goal: np.ndarray
+    stage: float
+
+
+class FeatureBuilder:
+    """Computes :class:`Features` for one scenario's team.
+
+    Args:
+        scenario: the episode's scenario (shape, sensor range, parameters).
+        slots: obstacle slots per query point, k >= 1.
+    """
+
+    def __init__(self, scenario: Scenario, slots: int) -> None:
+        params = scenario.params
+        self.n = scenario.n
+        self.slots = slots
+        self._offset = params.offset_length
+        self._range = scenario.sensor_range
+        self._desired = (scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX
+        reference = NavigationTask(scenario.heading_weights, scenario.shape).reference_heading
+        formation_heading = complex(math.cos(reference), -math.sin(reference))
+        speed, turn_rate = largest_speeds(params).tolist()
+        self._turn_rate = turn_rate
+        self._command_unit = np.array([1.0 / speed, 1.0 / turn_rate])
+        self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
+        self._no_command = np.zeros((self.n, 2))
+        self._no_force = np.zeros((self.n, 1))
+
+    def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
+        """The features of the simulation's current state.
+
+        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}.
+
+        Args:
+            simulation: the episode's simulation.
+            output: the controller's output at this state; ``None`` once every goal is
+                reached (the command columns are then 0).
+        """
+        readout = simulation.world.readout
+        poses, velocities = readout.poses, readout.velocities
+        heading = np.exp(1j * poses[:, 2])
+        points = poses[:, :2] @ _AS_COMPLEX + self._offset * heading
+        pose = simulation.navigation.formation_pose(_planar(points))
+        psi = float(pose[2])
+        to_frame = complex(math.cos(psi), -math.sin(psi))
+        # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F.
+        vectors = np.vstack(
+            (points - complex(pose[0], pose[1]), heading, velocities[:, :2] @ _AS_COMPLEX)
+        )
+        vectors *= (to_frame * self._row_factors)[:, None]
+        pins = readout.pin_forces
+        robots = np.concatenate(
+            (
+                _planar((vectors[0] - self._desired) * (1.0 / ERROR_SCALE)),
+                _planar(vectors[1]),
+                _planar(vectors[2]),
+                velocities[:, 2:3] * (1.0 / self._turn_rate),
+                self._no_command if output is None else output.commands * self._command_unit,
+                self._no_force if pins is None else pins[:, None] * (1.0 / FORCE_SCALE),
+            ),
+            axis=1,
+        )
+        positions = vectors[0]
+        readings = simulation.world.sense(self._range)
+        target = simulation.target
+        goal = np.zeros(4)
+        if target is not None:
+            x, y, goal_psi = target.pose.tolist()
+            along = (complex(x, y) - complex(pose[0], pose[1])) * to_frame / GOAL_SCALE
+            heading_error = goal_psi - psi
+            goal[:] = (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
+        stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
+        return Features(
+            robots=robots,
+            positions=_planar(positions),
+            robot_slots=self._slots(readings.individual, self.n, to_frame),
+            team_slots=self._slots(readings.team, 1, to_frame)[0],
+            goal=goal,
+            stage=stage,
+        )
+
+    def _slots(self, readings: Proximity, groups: int, to_frame: complex) -> np.ndarray:
+        """The k nearest readings of each query point as slots, (groups, k, 3).
+
+        A handful of readings per step: plain Python on their lists is cheaper than numpy.
+        """
+        slots = np.zeros((groups, self.slots, SLOT_SIZE))
+        count = len(readings)
+        if count == 0:
+            return slots
+        distances = readings.distances.tolist()
+        normals = readings.normals.tolist()
+        owners = [0] * count if readings.owners is None else readings.owners.tolist()
+        filled = [0] * groups
+        rows, ranks, values = [], [], []
+        # Nearest first; each query point's first k in that order are its k nearest.
+        for index in sorted(range(count), key=distances.__getitem__):
+            owner = owners[index]
+            rank = filled[owner]
+            if rank == self.slots:
+                continue
+            filled[owner] = rank + 1
+            proximity = 1.0 - distances[index] / self._range
+            normal_x, normal_y = normals[index]
+            towards = complex(-normal_x, -normal_y) * to_frame * proximity
+            rows.append(owner)
+            ranks.append(rank)
+            values.append((towards.real, towards.imag, proximity))
+        slots[rows, ranks] = values
+        return slots
+
+
+def _planar(values: np.ndarray) -> np.ndarray:
+    """Complex numbers (m,) as rows (x, y), (m, 2)."""
+    return values.view(np.float64).reshape(-1, 2)

@@ -1,0 +1,78 @@
+"""The environments' rendering: one :class:`~hqp_env.render.TransportRenderer` per scenario.
+
+The drawing itself lives in :mod:`hqp_env.render` (pygame, imported on first use, so the
+environments work without a display until something is rendered).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hqp_env.simulation import TransportSimulation
+
+__all__ = ["RENDER_FPS", "RENDER_MODES", "EnvRenderer"]
+
+RENDER_MODES = ("human", "rgb_array")
+"""Accepted ``render_mode`` values (besides ``None``)."""
+RENDER_FPS = 20
+"""Frames per second in the environments' metadata: real time at the default dt of 0.05 s."""
+
+
+class EnvRenderer:
+    """Draws the simulation of the current episode.
+
+    Args:
+        render_mode: ``"human"`` (a pygame window), ``"rgb_array"`` or ``None``.
+        fps: frame rate of ``human`` rendering [1/s] (1 / dt shows real time).
+        width: frame width [px].
+        height: frame height [px].
+
+    Raises:
+        ValueError: for an unknown render mode.
+    """
+
+    def __init__(
+        self, render_mode: str | None, fps: float, width: int = 640, height: int = 480
+    ) -> None:
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(
+                f"render_mode must be None or one of {RENDER_MODES}, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.fps = fps
+        self.width = width
+        self.height = height
+        self._renderer: Any = None
+
+    def reset(self) -> None:
+        """Clear the trails (a new episode); the renderer refits its view to a new scenario."""
+        if self._renderer is not None:
+            self._renderer.reset()
+
+    def render(self, simulation: TransportSimulation) -> np.ndarray | None:
+        """The frame (height, width, 3) uint8 in ``rgb_array`` mode; shown in ``human`` mode.
+
+        Returns:
+            The frame for ``rgb_array``; ``None`` for ``human`` and without a render mode.
+        """
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from hqp_env.render import TransportRenderer
+
+            self._renderer = TransportRenderer(
+                simulation.scenario, width=self.width, height=self.height
+            )
+        frame = self._renderer.draw(simulation)
+        if self.render_mode == "human":
+            self._renderer.show(frame, self.fps)
+            return None
+        return frame
+
+    def close(self) -> None:
+        """Close the renderer (and its window)."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

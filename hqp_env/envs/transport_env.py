@@ -1,0 +1,209 @@
+"""The Gymnasium environment ``hqp_env/Transport-v0``."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from hqp_env.envs.actions import checked_action
+from hqp_env.envs.config import split_options
+from hqp_env.envs.core import TransportCore
+from hqp_env.envs.layouts import centralised_observation, centralised_size
+from hqp_env.envs.observation import OBSERVATION_LIMIT
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer
+from hqp_env.scenarios import Scenario
+
+__all__ = ["TransportEnv"]
+
+
+class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
+    r"""n wheeled robots carry a pinned payload to its goals, the HQP controller in the loop.
+
+    ## Description
+
+    The robots of a scenario (:mod:`hqp_env.scenarios`) carry a plate pinned at their offset
+    points through obstacles, in the pymunk world of :mod:`hqp_env.world`, stepped by
+    :class:`~hqp_env.simulation.TransportSimulation`. The paper's HQP controller
+    (:class:`~hqp_env.TransportController`) runs at every step: its command is observed, and
+    depending on the action mode the agent adds a residual to it, replaces it, or adds a
+    residual that the hierarchy keeps below the formation task. Centralised: one agent
+    commands every robot.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2n,), float32)``: (a_v, a_ω) per robot, robot after robot, clipped to
+    [-1, 1]. With s = (s_v, s_ω) = ``action_scale`` and u_hqp the HQP's command:
+
+    | ``action_mode`` | command u | default s |
+    |---|---|---|
+    | ``"residual"`` | u_hqp + s ⊙ a, each wheel saturated by the world | (v_max, ω_max) / 2 |
+    | ``"direct"`` | s ⊙ a, each wheel saturated by the world | (v_max, ω_max) |
+    | ``"safe_residual"`` | ``TransportController.track(u_hqp + s ⊙ a)`` | (v_max, ω_max) / 2 |
+
+    v_max = r max|ω_wheel| (0.99 m/s for a Husky) and ω_max = 2 v_max / b (3.47 rad/s).
+    ``safe_residual`` solves the hierarchy (1) the step's formation level (in S1 with its
+    individual obstacle rows), its optimum kept; (2) min ||u - (u_hqp + s ⊙ a)||² under the
+    step's team obstacle rows (S2); with the wheel limits hard at both levels. The residual
+    can only move u within the formation level's optimum: it cannot change the formation's
+    rate J_f J_x u, push a wheel past its limit, or break an obstacle row that the HQP's own
+    command meets; it takes the place of the navigation task. At a = 0, ``residual`` and
+    ``safe_residual`` send u_hqp bit for bit, so the episode is the HQP's own.
+
+    ## Observation Space
+
+    ``Box(-10, 10, (13n + 3k + 5,), float32)``, k = ``obstacle_slots``, in the formation
+    frame F (origin at the centroid of the true offset points, yaw ψ of the formation;
+    vectors in F are R(ψ)ᵀ v), each entry clipped to [-10, 10]:
+
+    | index | size | observation | unit |
+    |---|---|---|---|
+    | 13i + 0, 1 | 2 | robot i's offset-point error R(ψ)ᵀ(p_i - p_c) - (q_i - q̄) | 0.1 m |
+    | 13i + 2, 3 | 2 | cos, sin of θ_i - (θ_0 + ψ), heading relative to the formation | - |
+    | 13i + 4, 5 | 2 | robot i's centre velocity (ẋ, ẏ) in F | v_max |
+    | 13i + 6 | 1 | robot i's turn rate θ̇_i | ω_max |
+    | 13i + 7, 8 | 2 | the HQP's command (v_i, ω_i) (0 after the last goal) | v_max, ω_max |
+    | 13i + 9 | 1 | robot i's payload pin force (0 before mounting) | 100 N |
+    | 13i + 10..12 | 3 | nearest obstacle to p_i: (π · direction in F, π), π = 1 - d/ρ | - |
+    | 13n + 3j..3j+2 | 3k | the k nearest obstacles to p_c, same form, nearest first | - |
+    | 13n + 3k + 0, 1 | 2 | target position R(ψ)ᵀ(p_t - p_c) (0 after the last goal) | 10 m |
+    | 13n + 3k + 2, 3 | 2 | cos, sin of wrap(ψ_t - ψ) | - |
+    | 13n + 3k + 4 | 1 | stage: 1 in S2 (carrying), 0 in S1 (forming) | - |
+
+    d is an obstacle's signed distance, ρ the sensor range; an empty slot is (0, 0, 0). The
+    state is the true one; only the HQP's command is computed from the noisy poses the
+    controller sees. See :mod:`hqp_env.envs.observation`.
+
+    ## Rewards
+
+    The sum of ``progress`` (w_p per metre of progress of ||p_c - p_t|| + L_ψ |ψ - ψ_t|),
+    ``formation`` (-w_f ||d - d*|| / 0.1 m per second), ``pin_force`` (-w_F mean pin force
+    / 100 N per second), ``collision`` (-w_c per period with a contact) and ``success``
+    (w_s at the last goal); each is in ``info``, with a safety ``cost`` (1 at a contact or
+    a formation breach) and ``is_success``. See :mod:`hqp_env.envs.reward`.
+
+    ## Starting State
+
+    ``start="carrying"`` (default): S2, payload mounted, the robots in the exact desired
+    shape at the scenario's start formation pose. ``start="mission"``: the scenario's own
+    start (S1 forming first, the payload mounted at the controller's switch). The
+    localisation noise, and for ``scenario="random"`` the scenario itself, are drawn from the
+    environment's ``np_random``.
+
+    ## Episode End
+
+    Terminated when the last goal is reached (``info["is_success"]``), at a contact (robot
+    or payload with an obstacle, robot with robot; unless ``terminate_on_collision=False``)
+    or at a formation breach (true ||d - d*|| more than ``formation_limit`` above its value
+    at reset). Truncated at the time limit (``time_limit``, by default the scenario's
+    ``duration``).
+
+    ## Arguments
+
+    - ``scenario``: a built-in name (``"sim1"``, ``"sim2"``, ``"experiment"``,
+      ``"u_trap"``), ``"random"`` (a new :func:`~hqp_env.scenarios.random_scenario` per
+      reset with ``n_robots`` robots), a scenario file path or a
+      :class:`~hqp_env.scenarios.Scenario`. Default ``"experiment"``.
+    - ``action_mode``: ``"residual"`` (default), ``"direct"`` or ``"safe_residual"``.
+    - ``render_mode``: ``None``, ``"rgb_array"`` (frames (height, width, 3) uint8) or
+      ``"human"`` (a pygame window at ``1 / dt`` frames per second).
+    - ``render_width``, ``render_height``: frame size [px], default 640 x 480.
+    - Episode keywords (:class:`~hqp_env.envs.config.EpisodeConfig`): ``start``,
+      ``action_scale``, ``n_robots`` (4), ``dt`` (0.05 s), ``time_limit``,
+      ``obstacle_slots`` (3), ``formation_limit`` (0.25 m), ``terminate_on_collision``.
+    - Plant keywords (:class:`~hqp_env.envs.config.PlantOptions`): ``disturbances``
+      (``"scenario"`` or the ``"disturbed"`` plant preset: 0.3 s lag, wheel radii ±5 %,
+      half the traction), ``actuator_lag`` [s],
+      ``wheel_radius_ratio``, ``traction_scale``, ``position_noise`` [m], ``heading_noise``
+      [rad].
+    - Reward keywords (:class:`~hqp_env.envs.reward.RewardWeights`): ``progress_weight``
+      (1), ``heading_length`` (1 m/rad), ``formation_weight`` (1), ``pin_force_weight``
+      (0.05), ``collision_penalty`` (10), ``success_bonus`` (10).
+
+    Registered variants: ``hqp_env/Transport-v0``; ``hqp_env/TransportDisturbed-v0``
+    (``disturbances="disturbed"``); ``hqp_env/TransportMission-v0`` (``start="mission"``).
+
+    ## Version History
+
+    - v0: initial version.
+
+    Raises:
+        ValueError: for an unknown keyword, action mode or render mode, or a bad value.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": list(RENDER_MODES),
+        "render_fps": RENDER_FPS,
+    }
+
+    def __init__(
+        self,
+        scenario: str | os.PathLike[str] | Scenario = "experiment",
+        action_mode: str = "residual",
+        render_mode: str | None = None,
+        render_width: int = 640,
+        render_height: int = 480,
+        **options: Any,
+    ) -> None:
+        EzPickle.__init__(
+            self, scenario, action_mode, render_mode, render_width, render_height, **options
+        )
+        episode, plant, weights = split_options(options)
+        self._core = TransportCore(scenario, action_mode, episode, plant, weights)
+        self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
+        self.render_mode = render_mode
+        n, slots = self._core.n, episode.obstacle_slots
+        self.observation_space = spaces.Box(
+            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (2 * n,), np.float32)
+
+    @property
+    def core(self) -> TransportCore:
+        """The episode core (simulation, controller output, features)."""
+        return self._core
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode (see Starting State); ``options`` must be empty.
+
+        Raises:
+            ValueError: for any option (the episode's settings are constructor keywords).
+        """
+        super().reset(seed=seed)
+        if options:
+            raise ValueError(
+                f"reset() takes no options, got {sorted(options)}; pass episode settings as "
+                "keywords of gym.make / TransportEnv"
+            )
+        info = self._core.reset(self.np_random)
+        self._renderer.reset()
+        if self.render_mode == "human":
+            self.render()
+        return centralised_observation(self._core.features()), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply an action for one control period (see the class doc).
+
+        Raises:
+            ValueError: for an action of the wrong shape or with NaN or infinite entries.
+            RuntimeError: before reset() or after the episode has ended.
+        """
+        outcome = self._core.step(checked_action(action, self._core.n))
+        if self.render_mode == "human":
+            self.render()
+        observation = centralised_observation(self._core.features())
+        return observation, outcome.reward, outcome.terminated, outcome.truncated, outcome.info
+
+    def render(self) -> np.ndarray | None:
+        """The current frame, (render_height, render_width, 3) uint8, in ``rgb_array`` mode."""
+        return self._renderer.render(self._core.simulation)
+
+    def close(self) -> None:
+        """Close the renderer's window, if any."""
+        self._renderer.close()
