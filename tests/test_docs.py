@@ -38,3 +38,11 @@ def test_readme_mission_example_goes_there_and_back(capsys):
 def test_docstring_examples():
     failures, tried = doctest.testmod(hqp_env.hqp.solver)
     assert tried > 0 and failures == 0
+
+
+def test_readme_rl_example_runs_the_hqp_policy_to_the_goal(capsys):
+    namespace = run_example(readme_examples()[2])
+    assert namespace["info"]["is_success"]
+    assert namespace["info"]["cost"] == 0
+    assert set(namespace["observations"]) == {f"robot_{i}" for i in range(4)}
+    assert capsys.readouterr().out.split()[0] == "True"
