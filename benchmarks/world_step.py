@@ -8,8 +8,9 @@ real-time factor of at least 200 with the controller in the loop, so the world s
 should stay well under 250 µs.
 
 Most of a step is Python, not the solver: before each of the 10 substeps every robot's
-wheel forces are computed from its velocity (3 pymunk reads) and set with its groove's
-heading (3 writes); the readout reads every body once more.
+wheel forces are computed from its velocity (3 reads) and set with its groove's heading
+(3 writes), all direct Chipmunk calls (:mod:`hqp_env.world.chipmunk`); the readout reads every
+body once more. Chipmunk's own step is about 3 µs of the 9 µs of a substep for 4 robots.
 """
 
 from __future__ import annotations

@@ -121,6 +121,7 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
+        self._navigation_gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
         self.solver = HQPSolver()
         self.stage = stage
 
@@ -217,11 +218,10 @@ class TransportController:
     ) -> Level:
         p = self.params
         jacobian, error = self.navigation.evaluate(points, goal)
-        gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
         if team is None or not len(team):
-            return Level(A=jacobian @ jx, b=-gains * error)
+            return Level(A=jacobian @ jx, b=-self._navigation_gains * error)
         C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A=jacobian @ jx, b=-gains * error, C=C @ jx, d=d)
+        return Level(A=jacobian @ jx, b=-self._navigation_gains * error, C=C @ jx, d=d)
 
     def _switch_stage(self, error_norm: float) -> None:
         if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:

@@ -26,10 +26,18 @@ __all__ = [
 ]
 
 
+def _unit_headings(theta: np.ndarray) -> np.ndarray:
+    """(cos θ_i, sin θ_i) row by row, shape (n, 2), for angles of shape (n,).
+
+    e^{iθ} viewed as floats is (cos θ, sin θ): one ufunc for both, with the values of
+    ``np.cos`` and ``np.sin``, at half the cost of computing and stacking them apart.
+    """
+    return np.exp(1j * theta).view(np.float64).reshape(theta.shape[0], 2)
+
+
 def offset_points(poses: np.ndarray, offset_length: float) -> np.ndarray:
     """Offset points p_i [m], shape (n, 2), of robot poses of shape (n, 3), eq. (4)."""
-    theta = poses[:, 2]
-    return poses[:, :2] + offset_length * np.column_stack((np.cos(theta), np.sin(theta)))
+    return poses[:, :2] + offset_length * _unit_headings(poses[:, 2])
 
 
 def offset_jacobian_blocks(theta: np.ndarray, offset_length: float) -> np.ndarray:
@@ -93,8 +101,7 @@ class OffsetKinematics:
 
     def evaluate(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Offset points p_i [m], shape (n, 2), and J_x, shape (2n, 2n), of poses (n, 3)."""
-        # e^{iθ} viewed as floats is (cos θ, sin θ) row by row: one ufunc for both.
-        heading = np.exp(1j * poses[:, 2]).view(np.float64).reshape(self.n, 2)
+        heading = _unit_headings(poses[:, 2])
         points = poses[:, :2] + self.offset_length * heading
         jx = np.zeros(4 * self.n * self.n)
         jx[self._nonzeros] = (heading @ self._entries).ravel()

@@ -168,6 +168,16 @@ class TransportSimulation:
         """Simulated time [s]."""
         return self.world.readout.time
 
+    def true_readings(self) -> SensorReadings:
+        """The obstacles sensed from the true poses now, within the scenario's sensor range.
+
+        Without localisation noise these are the readings the controller saw at this state,
+        and they are reused rather than sensed again.
+        """
+        if self._pending is not None and not self._noisy:
+            return self._pending[1]
+        return self.world.sense(self.scenario.sensor_range)
+
     def control(self) -> ControlOutput:
         """The controller's output at the current state (computed once per period).
 
@@ -212,8 +222,8 @@ class TransportSimulation:
         readout = self.world.step(sent)
         self._pending = None
         points = offset_points(readout.poses, self.params.offset_length)
-        navigation_error = self.navigation.evaluate(points, target.pose)[1]
-        formation_error = self.formation.evaluate(points)[1]
+        navigation_error = self.navigation.error(points, target.pose)
+        formation_error = self.formation.error(points)
         reached = self._reached(output.stage, target, navigation_error)
         if reached:
             if target.is_goal:

@@ -59,6 +59,22 @@ def test_formation_error_is_zero_on_any_rigid_motion_of_the_shape(n):
     assert np.abs(task.evaluate(moved)[1]).max() < 1e-12
 
 
+@pytest.mark.parametrize("n", SIZES)
+def test_error_alone_is_exactly_the_error_of_evaluate(n):
+    rng = np.random.default_rng(100 + n)
+    shape = random_shape(rng, n)
+    weights = np.zeros(n)
+    weights[0] = 1.0
+    formation, navigation = FormationTask(shape), NavigationTask(weights, shape)
+    for _ in range(5):
+        points = random_shape(rng, n)
+        goal = rng.uniform(-4.0, 4.0, 3)
+        np.testing.assert_array_equal(formation.error(points), formation.evaluate(points)[1])
+        np.testing.assert_array_equal(
+            navigation.error(points, goal), navigation.evaluate(points, goal)[1]
+        )
+
+
 def test_edge_sets_have_the_documented_sizes_and_are_rigid():
     rng = np.random.default_rng(3)
     for n in SIZES:

@@ -152,7 +152,7 @@ class FeatureBuilder:
             axis=1,
         )
         positions = vectors[0]
-        readings = simulation.world.sense(self._range)
+        readings = simulation.true_readings()
         target = simulation.target
         goal = np.zeros(4)
         if target is not None:

@@ -59,6 +59,7 @@ class _Descent:
             while every direction is free (N = I).
         C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
         feasible: whether x satisfies C x <= d (to the solver's tolerance).
+        at_origin: whether x is still the starting point 0 (no level has moved it).
         _upper: max(d, C x) once x comes from piqp, else d, plus ``FEASIBILITY_TOL``: a
             closed-form step is taken when it exceeds no bound by more than x already does
             (piqp's round-off).
@@ -66,6 +67,7 @@ class _Descent:
 
     def __init__(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> None:
         self.x = np.zeros(n_x)
+        self.at_origin = True
         self.basis: np.ndarray | None = None
         self._C = np.zeros((0, n_x)) if G is None else G
         self._d = np.zeros(0) if h is None else h
@@ -92,9 +94,13 @@ class _Descent:
         self._stack_pending()
         return self._d
 
+    def move_to(self, x: np.ndarray) -> None:
+        """Take a closed-form point that :meth:`admits` accepted."""
+        self.x, self.feasible, self.at_origin = x, True, False
+
     def move_to_solution(self, x: np.ndarray) -> None:
         """Take a point solved by piqp, which satisfies the kept rows to its tolerance."""
-        self.x, self.feasible = x, True
+        self.move_to(x)
         self._upper = np.maximum(self.d, self.C @ x) + FEASIBILITY_TOL
 
     @property
@@ -134,7 +140,12 @@ class _Descent:
 
     def narrow(self, kernel: np.ndarray) -> None:
         """Keep only the free directions N @ kernel."""
-        self.basis = kernel if self.basis is None else self.basis @ kernel
+        if self.basis is None:
+            self.basis = kernel
+        elif kernel.shape[1]:
+            self.basis = self.basis @ kernel
+        else:  # no direction left (a full-rank level, as often the last): skip the product
+            self.basis = np.zeros((self.basis.shape[0], 0))
 
     def keep(self, C: np.ndarray, d: np.ndarray) -> None:
         """Add rows C x <= d that every later point must satisfy."""
@@ -151,7 +162,7 @@ class _LeastSquaresStep:
 
     def __init__(self, descent: _Descent, A: np.ndarray, b: np.ndarray) -> None:
         self.M = descent.project(A)
-        self.c = b - A @ descent.x
+        self.c = b if descent.at_origin else b - A @ descent.x  # A 0 = 0 at the start
         U, s, Vt = _svd(self.M)
         # BLAS's dnrm2 scales as it sums: no overflow even for entries of 1e200.
         rank = int(np.count_nonzero(s > RANK_TOL * blas.dnrm2(A.ravel())))
@@ -287,7 +298,7 @@ class HQPSolver:
         x = descent.point(step.z)
         if not descent.admits(x) or (C is not None and (C @ x > d + FEASIBILITY_TOL).any()):
             return False
-        descent.x, descent.feasible = x, True
+        descent.move_to(x)
         descent.narrow(step.kernel)
         if C is not None:
             descent.keep(C, d)

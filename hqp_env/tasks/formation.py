@@ -148,6 +148,10 @@ class FormationTask:
         diff = self._incidence @ points
         return np.sqrt((diff * diff) @ _PAIR_SUM)
 
+    def error(self, points: np.ndarray) -> np.ndarray:
+        """The task's error e = d - d* [m], shape (m,), alone: :meth:`evaluate` without J_f."""
+        return self.distances(points) - self.desired_distances
+
     def evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task at the offset points.
 

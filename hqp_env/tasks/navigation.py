@@ -85,6 +85,10 @@ class NavigationTask:
         (xc, yc), (sx, sy) = (self._moments @ points).tolist()
         return np.array([xc, yc, _wrap(math.atan2(sy, sx) - self.reference_heading)])
 
+    def error(self, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The error e of :meth:`evaluate` alone (without J_n), shape (3,)."""
+        return self._error((self._moments @ points).tolist(), goal)
+
     def evaluate(self, points: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task.
 
@@ -97,14 +101,20 @@ class NavigationTask:
             e = (p_c - p_d, wrap(ψ - ψ_d)), shape (3,). Where S = 0 (the heading is undefined)
             the heading row is zero.
         """
-        (xc, yc), (sx, sy) = (self._moments @ points).tolist()
+        moments = (self._moments @ points).tolist()
+        sx, sy = moments[1]
         s_sq = sx * sx + sy * sy
         jacobian = self._jacobian.copy()
         if s_sq > 1e-18:
             np.multiply(self._w_pairs, (-sy / s_sq, sx / s_sq), out=jacobian[2].reshape(self.n, 2))
+        return jacobian, self._error(moments, goal)
+
+    def _error(self, moments: list[list[float]], goal: np.ndarray) -> np.ndarray:
+        """The error e from the rows (p_c, S) of ``moments @ points``."""
+        (xc, yc), (sx, sy) = moments
         gx, gy, gpsi = goal.tolist()
         heading_error = _wrap(math.atan2(sy, sx) - self.reference_heading - gpsi)
-        return jacobian, np.array([xc - gx, yc - gy, heading_error])
+        return np.array([xc - gx, yc - gy, heading_error])
 
 
 def _wrap(angle: float) -> float:

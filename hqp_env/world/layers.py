@@ -11,7 +11,7 @@ from enum import IntEnum
 
 import pymunk
 
-__all__ = ["OBSTACLE_FILTER", "OBSTACLE_QUERY", "PAYLOAD_FILTER", "ROBOT_FILTER", "Layer"]
+__all__ = ["OBSTACLE_FILTER", "PAYLOAD_FILTER", "ROBOT_FILTER", "Layer"]
 
 
 class Layer(IntEnum):
@@ -29,6 +29,3 @@ _OBSTACLE_BIT = 0b100
 ROBOT_FILTER = pymunk.ShapeFilter(categories=_ROBOT_BIT, mask=_ROBOT_BIT | _OBSTACLE_BIT)
 PAYLOAD_FILTER = pymunk.ShapeFilter(categories=_PAYLOAD_BIT, mask=_OBSTACLE_BIT)
 OBSTACLE_FILTER = pymunk.ShapeFilter(categories=_OBSTACLE_BIT, mask=_ROBOT_BIT | _PAYLOAD_BIT)
-
-OBSTACLE_QUERY = pymunk.ShapeFilter(mask=_OBSTACLE_BIT)
-"""Filter for space queries that see obstacle shapes only."""

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from hqp_env.world.chipmunk import body_angle, body_position, constraint_impulse, handle
 from hqp_env.world.layers import PAYLOAD_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -85,12 +86,14 @@ class Payload:
             for robot, p in zip(robots, pin_points.tolist(), strict=True)
         ]
         space.add(self.body, self.shape, *self.pins)
+        self._body_handle = handle(self.body)
+        self._pin_handles = [handle(pin) for pin in self.pins]
 
     def pose(self) -> np.ndarray:
         """Pose (x, y, ψ) of the plate centre [m, m, rad], shape (3,)."""
-        x, y = self.body.position
-        return np.array((x, y, self.body.angle))
+        position = body_position(self._body_handle)
+        return np.array((position.x, position.y, body_angle(self._body_handle)))
 
     def pin_forces(self, substep: float) -> np.ndarray:
         """Force magnitude [N] of every pin in the last substep, |impulse| / h, shape (n,)."""
-        return np.array([pin.impulse for pin in self.pins]) / substep
+        return np.array([constraint_impulse(pin) for pin in self._pin_handles]) / substep

@@ -75,8 +75,17 @@ class Readout:
     wheel_slip: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for value in vars(self).values():
-            if isinstance(value, np.ndarray):
+        for value in (
+            self.poses,
+            self.velocities,
+            self.payload_pose,
+            self.pin_forces,
+            self.lateral_slip,
+            self.wheel_speeds_commanded,
+            self.wheel_speeds_achieved,
+            self.wheel_slip,
+        ):
+            if value is not None:
                 value.setflags(write=False)
 
 

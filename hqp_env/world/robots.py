@@ -51,6 +51,16 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from hqp_env.world.chipmunk import (
+    body_angle,
+    body_angular_velocity,
+    body_position,
+    body_velocity,
+    handle,
+    set_body_angle,
+    set_body_force,
+    set_body_torque,
+)
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -58,16 +68,6 @@ __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check
 
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
-
-# The properties' own accessors: a plain ``body.force = ...`` also runs pymunk's per-instance
-# ``__setattr__`` hook, which doubles the cost of the writes made before every substep.
-_get_position = pymunk.Body.position.fget
-_get_velocity = pymunk.Body.velocity.fget
-_get_angle = pymunk.Body.angle.fget
-_get_angular_velocity = pymunk.Body.angular_velocity.fget
-_set_force = pymunk.Body.force.fset
-_set_torque = pymunk.Body.torque.fset
-_set_angle = pymunk.Body.angle.fset
 
 
 @dataclass(frozen=True)
@@ -201,7 +201,14 @@ class WheelDrive:
             self.shapes.append(shape)
             self._controls.append(control)
             self._wheel_limits.append(0.5 * spec.traction_limit * scale)
-        self._robots = list(zip(self.bodies, self._controls, self._wheel_limits, strict=True))
+        # C handles: the substep loop calls Chipmunk directly (hqp_env.world.chipmunk).
+        self._handles = [handle(body) for body in self.bodies]
+        self._robots = [
+            (handle(body), handle(control), limit)
+            for body, control, limit in zip(
+                self.bodies, self._controls, self._wheel_limits, strict=True
+            )
+        ]
 
     def push(self, rim_speeds: list[list[float]], substep: float) -> None:
         """Set every robot's wheel force and torque, and align its groove, for one substep.
@@ -215,12 +222,12 @@ class WheelDrive:
         k, half_track = self._stiffness, self._half_track
         cos, sin = math.cos, math.sin
         for (body, control, limit), (left, right) in zip(self._robots, rim_speeds, strict=True):
-            rate = _get_angular_velocity(body)
-            heading = _get_angle(body) + rate * substep
+            rate = body_angular_velocity(body)
+            heading = body_angle(body) + rate * substep
             c = cos(heading)
             s = sin(heading)
-            vx, vy = _get_velocity(body)
-            forward = vx * c + vy * s
+            velocity = body_velocity(body)
+            forward = velocity.x * c + velocity.y * s
             turn = rate * half_track
             force_left = k * (left - forward + turn)
             force_right = k * (right - forward - turn)
@@ -233,9 +240,9 @@ class WheelDrive:
             elif force_right < -limit:
                 force_right = -limit
             total = force_left + force_right
-            _set_force(body, (total * c, total * s))
-            _set_torque(body, (force_right - force_left) * half_track)
-            _set_angle(control, heading)
+            set_body_force(body, (total * c, total * s))
+            set_body_torque(body, (force_right - force_left) * half_track)
+            set_body_angle(control, heading)
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
@@ -245,11 +252,11 @@ class WheelDrive:
         """
         half_track = self._half_track
         rows = []
-        for body, (left, right) in zip(self.bodies, rim_speeds.tolist(), strict=True):
-            x, y = _get_position(body)
-            vx, vy = _get_velocity(body)
-            theta = _get_angle(body)
-            rate = _get_angular_velocity(body)
+        for body, (left, right) in zip(self._handles, rim_speeds.tolist(), strict=True):
+            position, velocity = body_position(body), body_velocity(body)
+            x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
+            theta = body_angle(body)
+            rate = body_angular_velocity(body)
             c, s = math.cos(theta), math.sin(theta)
             forward = vx * c + vy * s
             turn = rate * half_track

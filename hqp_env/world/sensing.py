@@ -1,24 +1,30 @@
-r"""Obstacle sensing by pymunk point queries, and localisation noise.
+r"""Obstacle sensing by Chipmunk's point query, and localisation noise.
 
-For a query point p and an obstacle shape, pymunk's point query returns the closest point p_o
-on the shape's boundary, the signed distance d_o (negative inside) and the gradient of the
-signed distance, i.e. the unit normal n_o in which the distance grows (method.md section 4).
-An obstacle of several convex parts gives the reading of its part with the smallest d_o.
+For a query point p and an obstacle shape, Chipmunk's point query (``cpShapePointQuery``, what
+pymunk's ``Shape.point_query`` calls) returns the closest point p_o on the shape's boundary,
+the signed distance d_o (negative inside) and the gradient of the signed distance, i.e. the
+unit normal n_o in which the distance grows (method.md section 4). An obstacle of several
+convex parts gives the reading of its part with the smallest d_o (the first such part on a
+tie).
 
-The queries go through the space's spatial index with a filter that keeps obstacle shapes
-only: shapes farther than the sensor range, and all robot and payload shapes, are rejected
-in C before any distance is computed, so far obstacles cost (almost) nothing.
+Every query point is tested against every obstacle part by a direct C call
+(:mod:`hqp_env.world.chipmunk`), about 0.35 µs a pair: for the few obstacles of a mission (at
+most a dozen parts) that is a third of the cost of a query through the space's spatial index,
+whose pymunk wrapper calls back into Python for every shape it finds (5 points and 2
+obstacles: 5 µs against 13 µs). The cost grows with points x parts; hundreds of obstacle parts
+would call for a spatial prefilter.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pymunk
 
 from hqp_env.tasks.obstacles import Proximity
-from hqp_env.world.layers import OBSTACLE_QUERY
+from hqp_env.world.chipmunk import handle, new_point_query_info, shape_point_query
 
 __all__ = ["ObstacleSensor", "Reading", "noisy_poses", "to_proximity"]
 
@@ -27,16 +33,19 @@ Reading = tuple[int, float, float, float, float, float]
 
 
 class ObstacleSensor:
-    """Signed distances from query points to the static obstacles of a space.
+    """Signed distances from query points to static obstacle shapes.
 
     Args:
-        space: the space holding the obstacle shapes.
-        obstacle_of_shape: the obstacle index of every obstacle shape.
+        obstacle_of_shape: the obstacle index of every obstacle shape (already in a space,
+            so that its position is final).
     """
 
-    def __init__(self, space: pymunk.Space, obstacle_of_shape: dict[pymunk.Shape, int]) -> None:
-        self._space = space
-        self._obstacle_of_shape = obstacle_of_shape
+    def __init__(self, obstacle_of_shape: dict[pymunk.Shape, int]) -> None:
+        parts: dict[int, list[Any]] = {}
+        for shape, obstacle in obstacle_of_shape.items():
+            parts.setdefault(obstacle, []).append(handle(shape))
+        self._parts_of_obstacle = [parts[obstacle] for obstacle in sorted(parts)]
+        self._info = new_point_query_info()
 
     def read(self, points: list[list[float]], sensor_range: float) -> list[Reading]:
         """One reading per (query point, obstacle) pair with d_o < sensor_range.
@@ -48,32 +57,58 @@ class ObstacleSensor:
         Returns:
             The readings, ordered by query point, then obstacle.
         """
+        info = self._info
         readings: list[Reading] = []
         for index, point in enumerate(points):
-            closest: dict[int, pymunk.PointQueryInfo] = {}
-            for info in self._space.point_query(point, sensor_range, OBSTACLE_QUERY):
-                obstacle = self._obstacle_of_shape[info.shape]
-                if obstacle not in closest or info.distance < closest[obstacle].distance:
-                    closest[obstacle] = info
-            for obstacle in sorted(closest):
-                info = closest[obstacle]
-                readings.append((index, info.distance, *info.point, *info.gradient))
+            for parts in self._parts_of_obstacle:
+                nearest, reading = sensor_range, None
+                for part in parts:
+                    distance = shape_point_query(part, point, info)
+                    if distance < nearest:
+                        closest, normal = info.point, info.gradient
+                        nearest = distance
+                        reading = (index, distance, closest.x, closest.y, normal.x, normal.y)
+                if reading is not None:
+                    readings.append(reading)
         return readings
+
+
+def _trusted_proximity(
+    points: np.ndarray, distances: np.ndarray, normals: np.ndarray, owners: np.ndarray | None
+) -> Proximity:
+    """A Proximity of arrays known to be consistent and finite, without re-checking them.
+
+    Proximity's own checks cost 6 µs, as much as the queries of a whole control period; the
+    sensor's arrays are consistent by construction and finite as the query points are.
+    """
+    proximity = object.__new__(Proximity)
+    for name, value in (
+        ("points", points),
+        ("distances", distances),
+        ("normals", normals),
+        ("owners", owners),
+    ):
+        object.__setattr__(proximity, name, value)
+    return proximity
+
+
+_NO_READINGS = {True: Proximity.empty(with_owners=True), False: Proximity.empty(with_owners=False)}
+"""Proximity without readings, shared: its arrays have no element to change."""
 
 
 def to_proximity(readings: list[Reading], with_owners: bool) -> Proximity:
     """Readings as a :class:`~hqp_env.tasks.obstacles.Proximity`.
 
     Args:
-        readings: rows from :meth:`ObstacleSensor.read`.
+        readings: rows from :meth:`ObstacleSensor.read`, from finite query points.
         with_owners: use the query point indices as the owners (robot indices), or give no
             owners.
     """
     if not readings:
-        return Proximity.empty(with_owners=with_owners)
+        return _NO_READINGS[with_owners]
     table = np.array(readings)
     owners = table[:, 0].astype(np.intp) if with_owners else None
-    return Proximity(table[:, 2:4], table[:, 1], table[:, 4:6], owners)
+    return _trusted_proximity(table[:, 2:4], table[:, 1], table[:, 4:6], owners)
 
 
 def noisy_poses(

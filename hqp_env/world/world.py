@@ -10,6 +10,10 @@ in a single-threaded pymunk space, so the same inputs give bit-identical runs. P
    rim and ground, and its lateral no-slip constraint is aligned with its heading
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
+
+The substep loop, the readout and sensing call Chipmunk's C functions directly
+(:mod:`hqp_env.world.chipmunk`): the same functions as pymunk's properties, without their
+Python overhead.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from numpy.typing import ArrayLike
 
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
+from hqp_env.world.chipmunk import handle, space_step
 from hqp_env.world.contacts import ContactMonitor
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.layers import OBSTACLE_FILTER, Layer
@@ -54,7 +59,7 @@ def _count(value: int, name: str, hint: str) -> int:
 
 
 def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
-    array = np.array(poses, dtype=float)
+    array = np.asarray(poses, dtype=float)
     if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] < 1:
         raise ValueError(
             f"{name} must have shape (n, 3), rows (x [m], y [m], θ [rad]) with n >= 1, got "
@@ -62,7 +67,7 @@ def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
         )
     if n is not None and array.shape[0] != n:
         raise ValueError(f"{name} must have one row per robot, shape ({n}, 3), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
         raise ValueError(f"{name} must be finite; rows {rows} are not: {array[rows].tolist()}")
     return array
@@ -125,6 +130,7 @@ class World:
         self._space = pymunk.Space(threaded=False)
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
         self._space.collision_slop = float(collision_slop)
+        self._space_handle = handle(self._space)
         self._drive = WheelDrive(
             self._space,
             initial,
@@ -134,7 +140,7 @@ class World:
             self._substep,
         )
         obstacle_of_shape = self._add_obstacles()
-        self._sensor = ObstacleSensor(self._space, obstacle_of_shape)
+        self._sensor = ObstacleSensor(obstacle_of_shape)
         self._contacts = ContactMonitor(self._space, self._drive.shapes, obstacle_of_shape)
         self._wheels = WheelModel(
             self._params, resolved.actuator_lag, resolved.wheel_radius_ratio, self._substep
@@ -265,11 +271,11 @@ class World:
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
         rims = plan.rim_speeds.tolist()
         rows = rims if len(rims) > 1 else rims * self._substeps
-        push, step, substep = self._drive.push, self._space.step, self._substep
+        push, space, substep = self._drive.push, self._space_handle, self._substep
         self._contacts.start_period()
         for row in rows:
             push(row, substep)
-            step(substep)
+            space_step(space, substep)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout
@@ -281,7 +287,7 @@ class World:
                 f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
                 f"got shape {array.shape}"
             )
-        if not np.all(np.isfinite(array)):
+        if not np.isfinite(array).all():
             rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
             raise ValueError(
                 f"commands must be finite; robots {rows} got {array[rows].tolist()} "

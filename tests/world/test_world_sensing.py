@@ -3,10 +3,12 @@
 import math
 
 import numpy as np
+import pymunk
 import pytest
 
 from hqp_env.kinematics import offset_points
 from hqp_env.world import Box, Circle, Compound, Polygon, World
+from hqp_env.world.obstacles import build_shapes
 
 OBSTACLES = (
     Circle((0.0, 4.0), 0.8),
@@ -185,3 +187,29 @@ def test_localisation_noise_is_seeded_and_has_the_requested_spread(square_poses)
     np.testing.assert_allclose(errors.reshape(-1, 3).std(axis=0), (0.034, 0.034, 0.02), rtol=0.05)
     np.testing.assert_array_equal(world.observed_poses(rng), square_poses)
     np.testing.assert_array_equal(world.readout.poses, square_poses)
+
+
+def test_readings_are_exactly_those_of_pymunks_shape_point_query():
+    """Bit for bit pymunk's Shape.point_query of each obstacle's closest part (first on a tie)."""
+    space = pymunk.Space()
+    parts = [build_shapes(obstacle, space.static_body) for obstacle in OBSTACLES]
+    space.add(*(shape for shapes in parts for shape in shapes))  # places the shapes
+    rng = np.random.default_rng(3)
+    poses = np.column_stack((rng.uniform(-6.0, 7.0, (40, 2)), rng.uniform(-np.pi, np.pi, 40)))
+    world = World(poses, obstacles=OBSTACLES)
+    points = offset_points(poses, world.params.offset_length).tolist()
+    for sensor_range in (0.5, 2.0, math.inf):
+        expected = []
+        for i, point in enumerate(points):
+            for shapes in parts:
+                infos = [shape.point_query(point) for shape in shapes]
+                info = min(infos, key=lambda item: item.distance)  # the first of equals
+                if info.distance < sensor_range:
+                    expected.append((i, info.distance, *info.point, *info.gradient))
+        reading = world.sense(sensor_range).individual
+        assert len(reading) == len(expected) > 0
+        table = np.array(expected)
+        np.testing.assert_array_equal(reading.owners, table[:, 0])
+        np.testing.assert_array_equal(reading.distances, table[:, 1])
+        np.testing.assert_array_equal(reading.points, table[:, 2:4])
+        np.testing.assert_array_equal(reading.normals, table[:, 4:6])
