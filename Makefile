@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test bench clean
 
 $(VENV)/.core: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -25,7 +25,8 @@ test: $(VENV)/.dev
 	$(PY) -m pytest
 
 bench: $(VENV)/.core
-	$(PY) benchmarks/control_step.py
+	for script in control_step world_step mission env_step; do \
+		OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/$$script.py || exit 1; done
 
 clean:
 	rm -rf $(VENV)
