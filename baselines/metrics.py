@@ -19,7 +19,8 @@ spent carrying (``stages == 2``):
   after the mounting on: it leaves out the start-up load of accelerating the plate from rest,
   which every controller that starts at full speed pays, and keeps the internal forces of
   inconsistent commands;
-- ``max_slip_mps`` (lateral slip of the robot centres),
+- ``max_slip_mps`` (lateral slip of the robot centres), ``max_wheel_slip_mps`` (longitudinal
+  slip of the wheels: rim speed minus ground speed, large when wheels fight each other),
   ``max_wheel_speed_radps`` (largest |ω| asked of a wheel), ``solver_failures`` (fallbacks);
 - ``median_control_step_us``: wall-clock, measured outside the log
   (:class:`~baselines.timing.TimedController`).
@@ -61,6 +62,7 @@ METRIC_NAMES = (
     "max_pin_force_N",
     "max_pin_force_after_1s_N",
     "max_slip_mps",
+    "max_wheel_slip_mps",
     "max_wheel_speed_radps",
     "solver_failures",
     "median_control_step_us",
@@ -129,6 +131,7 @@ def mission_metrics(
         "max_pin_force_N": _number(pins.max()) if pins.size else None,
         "max_pin_force_after_1s_N": _number(settled.max()) if settled.size else None,
         "max_slip_mps": _number(np.abs(log.lateral_slip).max()),
+        "max_wheel_slip_mps": _number(np.abs(log.wheel_slip).max()),
         "max_wheel_speed_radps": _number(np.abs(log.wheel_speeds_commanded).max()),
         "solver_failures": int(np.count_nonzero(log.fallbacks)),
         "median_control_step_us": _number(median_control_step_us),

@@ -38,6 +38,8 @@ class MissionLog:
         payload_poses: payload pose after the period, NaN before mounting, (T, 3).
         pin_forces: pin force per robot [N], NaN before mounting, (T, n).
         lateral_slip: lateral velocity of each robot centre [m/s], (T, n).
+        wheel_slip: longitudinal slip speed of each wheel, (left, right) [m/s], (T, n, 2):
+            rim speed minus the ground speed of its contact point (``Readout.wheel_slip``).
         wheel_speeds_commanded: (ω_l, ω_r) asked for [rad/s], (T, n, 2).
         wheel_speeds_achieved: (ω_l, ω_r) applied by the wheels [rad/s], (T, n, 2).
         contacts: robot-obstacle, payload-obstacle and robot-robot contact counts, (T, 3).
@@ -68,6 +70,7 @@ class MissionLog:
     payload_poses: np.ndarray
     pin_forces: np.ndarray
     lateral_slip: np.ndarray
+    wheel_slip: np.ndarray
     wheel_speeds_commanded: np.ndarray
     wheel_speeds_achieved: np.ndarray
     contacts: np.ndarray
@@ -164,6 +167,7 @@ _ROW_FIELDS = (
     "payload_poses",
     "pin_forces",
     "lateral_slip",
+    "wheel_slip",
     "wheel_speeds_commanded",
     "wheel_speeds_achieved",
     "contacts",
@@ -193,6 +197,7 @@ def _record(rows: dict[str, list], period: PeriodRecord) -> None:
         np.full(n, np.nan) if readout.pin_forces is None else readout.pin_forces
     )
     rows["lateral_slip"].append(readout.lateral_slip)
+    rows["wheel_slip"].append(readout.wheel_slip)
     rows["wheel_speeds_commanded"].append(readout.wheel_speeds_commanded)
     rows["wheel_speeds_achieved"].append(readout.wheel_speeds_achieved)
     contacts = readout.contacts

@@ -43,6 +43,9 @@ def _log(**changes):
         payload_poses=np.array([[NAN] * 3, [0.0, 0.0, 0.0], [-20.0, 0.0, 0.0], [8.0, 0.0, 0.0]]),
         pin_forces=np.array([[NAN, NAN], [3.0, 4.0], [5.0, 1.0], [2.0, 2.0]]),
         lateral_slip=np.array([[0.0, 0.1], [0.1, -0.3], [0.0, 0.0], [0.2, 0.0]]),
+        wheel_slip=np.array(
+            [[[0.0, 0.0]] * 2, [[0.05, -0.5], [0.0, 0.0]], [[0.1, 0.0]] * 2, [[0.0, 0.0]] * 2]
+        ),
         wheel_speeds_commanded=np.array(
             [[[1.0, 2.0]] * 2, [[-5.5, 0.0]] * 2, [[0.0, 0.0]] * 2, [[3.0, 3.0]] * 2]
         ),
@@ -88,6 +91,7 @@ def test_metrics_of_a_hand_made_log():
         "max_pin_force_N": 5.0,
         "max_pin_force_after_1s_N": 2.0,
         "max_slip_mps": 0.3,
+        "max_wheel_slip_mps": 0.5,
         "max_wheel_speed_radps": 5.5,
         "solver_failures": 2,
         "median_control_step_us": 12.5,
