@@ -10,39 +10,14 @@ mission runner mounts the payload at the same switch whatever the controller.
 from __future__ import annotations
 
 import abc
-import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, TransportController
+from hqp_env.controller import ControlOutput, TeamState, TransportController
 from hqp_env.tasks import Proximity
 
 __all__ = ["BaselineController", "TeamState"]
-
-
-@dataclass(frozen=True)
-class TeamState:
-    """The quantities of one control step that every baseline needs.
-
-    Attributes:
-        poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
-        points: offset points p_i [m], shape (n, 2).
-        jx: J_x = blockdiag(B(θ_i)), shape (2n, 2n), with ṗ = J_x u.
-        formation_jacobian: J_f, shape (m, 2n), with ḋ = J_f ṗ.
-        formation_error: d - d* [m], shape (m,).
-        error_norm: ||d - d*|| [m].
-        goal: formation pose to reach (x, y, ψ) [m, m, rad].
-    """
-
-    poses: np.ndarray
-    points: np.ndarray
-    jx: np.ndarray
-    formation_jacobian: np.ndarray
-    formation_error: np.ndarray
-    error_norm: float
-    goal: np.ndarray
 
 
 class BaselineController(TransportController, abc.ABC):
@@ -74,13 +49,7 @@ class BaselineController(TransportController, abc.ABC):
         Raises:
             ValueError: for poses or goal of the wrong shape or with non-finite values.
         """
-        poses, goal = self._checked_state(poses, goal)
-        points, jx = self._kinematics.evaluate(poses)
-        jacobian, error = self.formation.evaluate(points)
-        error_norm = math.sqrt(error @ error)
-        self._switch_stage(error_norm)
-        state = TeamState(poses, points, jx, jacobian, error, error_norm, goal)
-        return self.command(state, individual, team)
+        return self.command(self.observe(poses, goal), individual, team)
 
     @abc.abstractmethod
     def command(

@@ -39,12 +39,11 @@ class NullSpaceController(BaselineController):
     ) -> ControlOutput:
         """The projected command, saturated at the wheels (see the module docstring)."""
         p = self.params
-        A1 = state.formation_jacobian @ state.jx
-        b1 = -p.formation_gain * state.formation_error
+        A1, b1 = self.formation_level(state, None)[:2]
         A1_pinv = np.linalg.pinv(A1, rcond=PINV_RCOND)
         u = A1_pinv @ b1
         if self.stage is Stage.CARRYING:
-            navigation = self._navigation_level(state.points, state.jx, state.goal, None)
+            navigation = self.navigation_level(state, None)
             projector = np.eye(u.shape[0]) - A1_pinv @ A1
             A2 = navigation.A
             u = u + np.linalg.pinv(A2 @ projector, rcond=PINV_RCOND) @ (navigation.b - A2 @ u)

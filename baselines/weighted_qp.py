@@ -26,7 +26,7 @@ from baselines.base import BaselineController, TeamState
 from hqp_env.controller import ControlOutput, Stage
 from hqp_env.hqp import Level
 from hqp_env.params import ControllerParams
-from hqp_env.tasks import Proximity, individual_avoidance
+from hqp_env.tasks import Proximity
 
 __all__ = ["WeightedQPController"]
 
@@ -72,18 +72,10 @@ class WeightedQPController(BaselineController):
         self, state: TeamState, individual: Proximity | None, team: Proximity | None
     ) -> ControlOutput:
         """The weighted QP's optimum (the zero command and ``fallback`` if it fails)."""
-        p = self.params
-        A = state.formation_jacobian @ state.jx
-        b = -p.formation_gain * state.formation_error
-        if self.stage is Stage.FORMING:
-            level = Level(A, b)
-            if individual is not None and len(individual):
-                C, d = individual_avoidance(
-                    self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
-                )
-                level = Level(A, b, C @ state.jx, d)
-        else:
-            navigation = self._navigation_level(state.points, state.jx, state.goal, team)
+        level = self.formation_level(state, individual)
+        if self.stage is Stage.CARRYING:
+            A, b = level.A, level.b
+            navigation = self.navigation_level(state, team)
             root_f, root_n = math.sqrt(self.formation_weight), math.sqrt(self.navigation_weight)
             level = Level(
                 np.vstack((root_f * A, root_n * navigation.A)),

@@ -35,7 +35,7 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -51,7 +51,7 @@ from hqp_env.tasks import (
     wheel_limit_constraints,
 )
 
-__all__ = ["ControlOutput", "Stage", "TransportController"]
+__all__ = ["ControlOutput", "Stage", "TeamState", "TransportController"]
 
 
 class Stage(enum.Enum):
@@ -59,6 +59,28 @@ class Stage(enum.Enum):
 
     FORMING = "S1"
     CARRYING = "S2"
+
+
+class TeamState(NamedTuple):
+    """The quantities of one control step that every control law needs.
+
+    Attributes:
+        poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
+        points: offset points p_i [m], shape (n, 2).
+        jx: J_x = blockdiag(B(θ_i)), shape (2n, 2n), with ṗ = J_x u.
+        formation_jacobian: J_f, shape (m, 2n), with ḋ = J_f ṗ.
+        formation_error: d - d* [m], shape (m,).
+        error_norm: ||d - d*|| [m].
+        goal: formation pose to reach (x, y, ψ) [m, m, rad].
+    """
+
+    poses: np.ndarray
+    points: np.ndarray
+    jx: np.ndarray
+    formation_jacobian: np.ndarray
+    formation_error: np.ndarray
+    error_norm: float
+    goal: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -150,23 +172,51 @@ class TransportController:
         Raises:
             ValueError: for poses or goal of the wrong shape or with non-finite values.
         """
+        state = self.observe(poses, goal)
+        formation_level = self.formation_level(state, individual)
+        if self.stage is Stage.FORMING:
+            levels = (formation_level,)
+        else:
+            levels = (formation_level, self.navigation_level(state, team))
+        return self._solved(levels, state.error_norm)
+
+    def observe(self, poses: np.ndarray, goal: np.ndarray | Sequence[float]) -> TeamState:
+        """Check the state, evaluate the kinematics and the formation, and update the stage.
+
+        The first half of :meth:`step`, shared with the baselines' control laws.
+
+        Raises:
+            ValueError: for poses or goal of the wrong shape or with non-finite values.
+        """
         poses, goal = self._checked_state(poses, goal)
         points, jx = self._kinematics.evaluate(poses)
         formation_jacobian, formation_error = self.formation.evaluate(points)
         error_norm = math.sqrt(formation_error @ formation_error)
         self._switch_stage(error_norm)
+        return TeamState(poses, points, jx, formation_jacobian, formation_error, error_norm, goal)
+
+    def formation_level(self, state: TeamState, individual: Proximity | None) -> Level:
+        """Min ||J_f J_x u + λ_f (d - d*)||², with the individual avoidance rows in S1."""
         p = self.params
-        formation_level = Level(A=formation_jacobian @ jx, b=-p.formation_gain * formation_error)
-        if self.stage is Stage.FORMING:
-            if individual is not None and len(individual):
-                C, d = individual_avoidance(
-                    self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
-                )
-                formation_level = Level(formation_level.A, formation_level.b, C @ jx, d)
-            levels = (formation_level,)
-        else:
-            levels = (formation_level, self._navigation_level(points, jx, goal, team))
-        return self._solved(levels, error_norm)
+        A = state.formation_jacobian @ state.jx
+        b = -p.formation_gain * state.formation_error
+        if self.stage is Stage.FORMING and individual is not None and len(individual):
+            C, d = individual_avoidance(
+                self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
+            )
+            return Level(A, b, C @ state.jx, d)
+        return Level(A=A, b=b)
+
+    def navigation_level(self, state: TeamState, team: Proximity | None) -> Level:
+        """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
+        jacobian, error = self.navigation.evaluate(state.points, state.goal)
+        A = jacobian @ state.jx
+        b = -self._navigation_gains * error
+        if team is None or not len(team):
+            return Level(A=A, b=b)
+        p = self.params
+        C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
+        return Level(A=A, b=b, C=C @ state.jx, d=d)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.
@@ -212,16 +262,6 @@ class TransportController:
         else:
             commands = np.zeros((self.n, 2))
         return ControlOutput(commands, self.stage, error_norm, result, not result.success, levels)
-
-    def _navigation_level(
-        self, points: np.ndarray, jx: np.ndarray, goal: np.ndarray, team: Proximity | None
-    ) -> Level:
-        p = self.params
-        jacobian, error = self.navigation.evaluate(points, goal)
-        if team is None or not len(team):
-            return Level(A=jacobian @ jx, b=-self._navigation_gains * error)
-        C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A=jacobian @ jx, b=-self._navigation_gains * error, C=C @ jx, d=d)
 
     def _switch_stage(self, error_norm: float) -> None:
         if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:
