@@ -54,7 +54,7 @@ def checked_action(action: object, n: int, name: str = "action") -> np.ndarray:
             f"{name} must have shape ({2 * n},): (v, ω) in [-1, 1] for each of the {n} robots, "
             f"robot after robot; got shape {array.shape}"
         )
-    if not np.isfinite(array).all():
+    if not np.logical_and.reduce(np.isfinite(array)):  # .all() without its Python overhead
         bad = np.flatnonzero(~np.isfinite(array)).tolist()
         raise ValueError(f"{name} must be finite; entries {bad} are {array[bad].tolist()}")
     return np.minimum(np.maximum(array, -1.0), 1.0).reshape(n, 2)

@@ -22,8 +22,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -31,7 +30,12 @@ from hqp_env.controller import ControlOutput
 from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions
 from hqp_env.envs.observation import FeatureBuilder, Features
-from hqp_env.envs.reward import RewardWeights, navigation_distance, reward_terms
+from hqp_env.envs.reward import (
+    RewardWeights,
+    mean_pin_force,
+    navigation_distance,
+    reward_terms,
+)
 from hqp_env.envs.scenario_source import ScenarioSource
 from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Scenario
@@ -42,9 +46,8 @@ __all__ = ["StepOutcome", "TransportCore"]
 _NOISE_SEED_BOUND = 2**63 - 1
 
 
-@dataclass(frozen=True)
-class StepOutcome:
-    """What one step gives back, besides the observation.
+class StepOutcome(NamedTuple):
+    """What one step gives back, besides the observation (a named tuple: cheap to build).
 
     Attributes:
         reward: the sum of the reward components.
@@ -171,23 +174,31 @@ class TransportCore:
         record = simulation.advance(commands)
         self._steps += 1
         self._goals_reached += record.goal_reached
-        contacts = record.readout.contacts
-        collided = contacts.count > 0
+        readout = record.readout
+        collided = readout.contacts.count > 0
         succeeded = simulation.done
         error = record.formation_error
         error_norm = math.sqrt(error @ error)
         breach = error_norm > self._breach_error
-        terms = reward_terms(self.weights, record, self._distance, collided, succeeded)
+        distance = navigation_distance(record.navigation_error, self.weights.heading_length)
+        terms = reward_terms(
+            self.weights,
+            dt=readout.time - record.time,
+            distance_before=self._distance,
+            distance_after=distance,
+            formation_error=error_norm,
+            pin_force=mean_pin_force(readout.pin_forces),
+            collided=collided,
+            succeeded=succeeded,
+        )
         terminated = succeeded or breach or (collided and self.episode.terminate_on_collision)
         truncated = not terminated and self._steps >= self._max_steps
         self.finished = terminated or truncated
         self.output = None if succeeded else simulation.control()
         if simulation.target is record.target:
-            self._distance = navigation_distance(
-                record.navigation_error, self.weights.heading_length
-            )
+            self._distance = distance
         elif not succeeded:
-            points = offset_points(record.readout.poses, simulation.params.offset_length)
+            points = offset_points(readout.poses, simulation.params.offset_length)
             self._distance = self._target_distance(points)
         self._features = None
         info: dict[str, Any] = dict(terms)
@@ -200,7 +211,7 @@ class TransportCore:
             stage=output.stage.value,
             goals_reached=self._goals_reached,
             fallback=output.fallback,
-            time=record.readout.time,
+            time=readout.time,
         )
         return StepOutcome(float(sum(terms.values())), terminated, truncated, info)
 

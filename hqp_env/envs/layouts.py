@@ -60,17 +60,27 @@ def local_size(n: int, slots: int) -> int:
 
 
 def _bounded(vector: np.ndarray) -> np.ndarray:
-    return np.clip(vector, -OBSERVATION_LIMIT, OBSERVATION_LIMIT).astype(np.float32)
+    """``vector`` clipped in place to the observation bounds, as a new float32 array.
+
+    np.minimum and np.maximum with ``out`` give np.clip's values with less overhead.
+    """
+    np.maximum(vector, -OBSERVATION_LIMIT, out=vector)
+    np.minimum(vector, OBSERVATION_LIMIT, out=vector)
+    return vector.astype(np.float32)
 
 
 def centralised_observation(features: Features) -> np.ndarray:
     """The centralised observation (module table), float32."""
-    robots = np.concatenate((features.robots, features.robot_slots[:, 0]), axis=1)
-    return _bounded(
-        np.concatenate(
-            (robots.ravel(), features.team_slots.ravel(), features.goal, (features.stage,))
-        )
-    )
+    n, slots = features.robots.shape[0], features.team_slots.shape[0]
+    vector = np.empty(centralised_size(n, slots))
+    robot_end = n * (ROBOT_FEATURES + SLOT_SIZE)
+    robots = vector[:robot_end].reshape(n, ROBOT_FEATURES + SLOT_SIZE)
+    robots[:, :ROBOT_FEATURES] = features.robots
+    robots[:, ROBOT_FEATURES:] = features.robot_slots[:, 0]
+    vector[robot_end:-5] = features.team_slots.ravel()
+    vector[-5:-1] = features.goal
+    vector[-1] = features.stage
+    return _bounded(vector)
 
 
 def others_index(n: int) -> np.ndarray:
@@ -85,19 +95,16 @@ def local_observations(features: Features, others: np.ndarray) -> np.ndarray:
         features: the features of the state.
         others: :func:`others_index` of the team.
     """
-    n = features.robots.shape[0]
+    n, slots = features.robots.shape[0], features.team_slots.shape[0]
+    rows = np.empty((n, local_size(n, slots)))
+    own_end = ROBOT_FEATURES + SLOT_SIZE * slots
+    rows[:, :ROBOT_FEATURES] = features.robots
+    rows[:, ROBOT_FEATURES:own_end] = features.robot_slots.reshape(n, -1)
     positions = features.positions
-    relative = (positions[others] - positions[:, None]) / TEAM_SCALE
-    neighbours = np.concatenate((relative, features.robots[others, 0:2]), axis=2)
-    shared = np.concatenate((features.goal, (features.stage,)))
-    return _bounded(
-        np.concatenate(
-            (
-                features.robots,
-                features.robot_slots.reshape(n, -1),
-                neighbours.reshape(n, -1),
-                np.broadcast_to(shared, (n, shared.shape[0])),
-            ),
-            axis=1,
-        )
-    )
+    neighbours = np.empty((n, n - 1, 4))
+    neighbours[:, :, 0:2] = (positions[others] - positions[:, None]) / TEAM_SCALE
+    neighbours[:, :, 2:4] = features.robots[others, 0:2]
+    rows[:, own_end:-5] = neighbours.reshape(n, -1)
+    rows[:, -5:-1] = features.goal
+    rows[:, -1] = features.stage
+    return _bounded(rows)

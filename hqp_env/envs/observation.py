@@ -37,7 +37,7 @@ Every entry is clipped to [-10, 10] (:data:`OBSERVATION_LIMIT`), far beyond its 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -72,9 +72,8 @@ SLOT_SIZE = 3
 _AS_COMPLEX = np.array([1.0, 1j])  # (x, y) rows @ this = x + iy
 
 
-@dataclass(frozen=True)
-class Features:
-    """Everything the observations are made of, at one state.
+class Features(NamedTuple):
+    """Everything the observations are made of, at one state (a named tuple: cheap to build).
 
     Attributes:
         robots: the per-robot table of the module doc, (n, 10).
@@ -114,8 +113,6 @@ class FeatureBuilder:
         self._turn_rate = turn_rate
         self._command_unit = np.array([1.0 / speed, 1.0 / turn_rate])
         self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
-        self._no_command = np.zeros((self.n, 2))
-        self._no_force = np.zeros((self.n, 1))
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state.
@@ -127,44 +124,49 @@ class FeatureBuilder:
             output: the controller's output at this state; ``None`` once every goal is
                 reached (the command columns are then 0).
         """
+        n = self.n
         readout = simulation.world.readout
         poses, velocities = readout.poses, readout.velocities
-        heading = np.exp(1j * poses[:, 2])
+        # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
+        vectors = np.empty((3, n), dtype=complex)
+        heading = np.exp(1j * poses[:, 2], out=vectors[1])
         points = poses[:, :2] @ _AS_COMPLEX + self._offset * heading
-        pose = simulation.navigation.formation_pose(_planar(points))
-        psi = float(pose[2])
+        x_c, y_c, psi = simulation.navigation.formation_pose(_planar(points)).tolist()
         to_frame = complex(math.cos(psi), -math.sin(psi))
-        # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F.
-        vectors = np.vstack(
-            (points - complex(pose[0], pose[1]), heading, velocities[:, :2] @ _AS_COMPLEX)
-        )
+        np.subtract(points, complex(x_c, y_c), out=vectors[0])
+        np.matmul(velocities[:, :2], _AS_COMPLEX, out=vectors[2])
         vectors *= (to_frame * self._row_factors)[:, None]
+        robots = np.empty((n, ROBOT_FEATURES))
+        # Columns (0, 1), (2, 3) and (4, 5) of the table, each pair seen as one complex number.
+        planar_columns = robots.view(complex)
+        planar_columns[:, 0] = (vectors[0] - self._desired) * (1.0 / ERROR_SCALE)
+        planar_columns[:, 1:3] = vectors[1:].T
+        robots[:, 6] = velocities[:, 2] * (1.0 / self._turn_rate)
+        if output is None:
+            robots[:, 7:9] = 0.0
+        else:
+            np.multiply(output.commands, self._command_unit, out=robots[:, 7:9])
         pins = readout.pin_forces
-        robots = np.concatenate(
-            (
-                _planar((vectors[0] - self._desired) * (1.0 / ERROR_SCALE)),
-                _planar(vectors[1]),
-                _planar(vectors[2]),
-                velocities[:, 2:3] * (1.0 / self._turn_rate),
-                self._no_command if output is None else output.commands * self._command_unit,
-                self._no_force if pins is None else pins[:, None] * (1.0 / FORCE_SCALE),
-            ),
-            axis=1,
-        )
-        positions = vectors[0]
+        if pins is None:
+            robots[:, 9] = 0.0
+        else:
+            np.multiply(pins, 1.0 / FORCE_SCALE, out=robots[:, 9])
         readings = simulation.true_readings()
         target = simulation.target
-        goal = np.zeros(4)
-        if target is not None:
+        if target is None:
+            goal = np.zeros(4)
+        else:
             x, y, goal_psi = target.pose.tolist()
-            along = (complex(x, y) - complex(pose[0], pose[1])) * to_frame / GOAL_SCALE
+            along = (complex(x, y) - complex(x_c, y_c)) * to_frame / GOAL_SCALE
             heading_error = goal_psi - psi
-            goal[:] = (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
+            goal = np.array(
+                (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
+            )
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
         return Features(
             robots=robots,
-            positions=_planar(positions),
-            robot_slots=self._slots(readings.individual, self.n, to_frame),
+            positions=_planar(vectors[0]),
+            robot_slots=self._slots(readings.individual, n, to_frame),
             team_slots=self._slots(readings.team, 1, to_frame)[0],
             goal=goal,
             stage=stage,
@@ -173,32 +175,29 @@ class FeatureBuilder:
     def _slots(self, readings: Proximity, groups: int, to_frame: complex) -> np.ndarray:
         """The k nearest readings of each query point as slots, (groups, k, 3).
 
-        A handful of readings per step: plain Python on their lists is cheaper than numpy.
+        A handful of readings per step: plain Python on their lists is cheaper than numpy,
+        and the slots are filled in a flat list that becomes one array at the end.
         """
-        slots = np.zeros((groups, self.slots, SLOT_SIZE))
-        count = len(readings)
-        if count == 0:
-            return slots
         distances = readings.distances.tolist()
-        normals = readings.normals.tolist()
-        owners = [0] * count if readings.owners is None else readings.owners.tolist()
-        filled = [0] * groups
-        rows, ranks, values = [], [], []
-        # Nearest first; each query point's first k in that order are its k nearest.
-        for index in sorted(range(count), key=distances.__getitem__):
-            owner = owners[index]
-            rank = filled[owner]
-            if rank == self.slots:
-                continue
-            filled[owner] = rank + 1
-            proximity = 1.0 - distances[index] / self._range
-            normal_x, normal_y = normals[index]
-            towards = complex(-normal_x, -normal_y) * to_frame * proximity
-            rows.append(owner)
-            ranks.append(rank)
-            values.append((towards.real, towards.imag, proximity))
-        slots[rows, ranks] = values
-        return slots
+        count = len(distances)
+        flat = [0.0] * (groups * self.slots * SLOT_SIZE)
+        if count:
+            normals = readings.normals.tolist()
+            owners = [0] * count if readings.owners is None else readings.owners.tolist()
+            filled = [0] * groups
+            # Nearest first; each query point's first k in that order are its k nearest.
+            for index in sorted(range(count), key=distances.__getitem__):
+                owner = owners[index]
+                rank = filled[owner]
+                if rank == self.slots:
+                    continue
+                filled[owner] = rank + 1
+                proximity = 1.0 - distances[index] / self._range
+                normal_x, normal_y = normals[index]
+                towards = complex(-normal_x, -normal_y) * to_frame * proximity
+                start = (owner * self.slots + rank) * SLOT_SIZE
+                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, proximity)
+        return np.array(flat).reshape(groups, self.slots, SLOT_SIZE)
 
 
 def _planar(values: np.ndarray) -> np.ndarray:

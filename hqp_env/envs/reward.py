@@ -26,9 +26,14 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from hqp_env.simulation import PeriodRecord
-
-__all__ = ["ERROR_SCALE", "FORCE_SCALE", "RewardWeights", "navigation_distance", "reward_terms"]
+__all__ = [
+    "ERROR_SCALE",
+    "FORCE_SCALE",
+    "RewardWeights",
+    "mean_pin_force",
+    "navigation_distance",
+    "reward_terms",
+]
 
 ERROR_SCALE = 0.1
 """Formation-error unit [m] of the reward and the observation (*ours*)."""
@@ -74,10 +79,21 @@ def navigation_distance(navigation_error: np.ndarray, heading_length: float) -> 
     return math.hypot(x, y) + heading_length * abs(heading)
 
 
+def mean_pin_force(pins: np.ndarray | None) -> float:
+    """mean_i F_i [N] of the pin forces, 0 before mounting (``None``).
+
+    np.add.reduce(pins) / n is the value of pins.mean() without its Python overhead.
+    """
+    return float(np.add.reduce(pins)) / pins.shape[0] if pins is not None else 0.0
+
+
 def reward_terms(
     weights: RewardWeights,
-    record: PeriodRecord,
+    dt: float,
     distance_before: float,
+    distance_after: float,
+    formation_error: float,
+    pin_force: float,
     collided: bool,
     succeeded: bool,
 ) -> dict[str, float]:
@@ -85,20 +101,18 @@ def reward_terms(
 
     Args:
         weights: the component weights.
-        record: the period, as :meth:`~hqp_env.simulation.TransportSimulation.advance`
-            returned it.
+        dt: the period's length [s].
         distance_before: D [m] at the start of the period, for the period's target.
+        distance_after: D [m] at the end of the period, for the same target
+            (:func:`navigation_distance` of the period's navigation error).
+        formation_error: true ||d - d*|| [m] at the end of the period.
+        pin_force: mean pin force [N] at the end of the period (:func:`mean_pin_force`).
         collided: whether anything touched during the period.
         succeeded: whether the period reached the last goal.
     """
-    dt = record.readout.time - record.time
-    error = record.formation_error
-    pins = record.readout.pin_forces
-    pin_force = float(pins.mean()) if pins is not None else 0.0
-    distance_after = navigation_distance(record.navigation_error, weights.heading_length)
     return {
         "progress": weights.progress_weight * (distance_before - distance_after),
-        "formation": -weights.formation_weight * math.sqrt(error @ error) / ERROR_SCALE * dt,
+        "formation": -weights.formation_weight * formation_error / ERROR_SCALE * dt,
         "pin_force": -weights.pin_force_weight * pin_force / FORCE_SCALE * dt,
         "collision": -weights.collision_penalty if collided else 0.0,
         "success": weights.success_bonus if succeeded else 0.0,

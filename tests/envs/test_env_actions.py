@@ -118,6 +118,15 @@ def test_actions_are_clipped_to_the_unit_box():
     )
 
 
+def test_huge_finite_actions_are_clipped_not_rejected():
+    env = TransportEnv("sim1", action_mode="direct")
+    env.reset(seed=0)
+    env.step(np.full(8, 1e308))
+    np.testing.assert_allclose(
+        sent_commands(env), np.tile(largest_speeds(env.core.simulation.params), (4, 1))
+    )
+
+
 def test_an_explicit_action_scale_is_used():
     env = TransportEnv("sim1", action_mode="direct", action_scale=(0.2, 0.5))
     env.reset(seed=0)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hqp_env.envs import TransportEnv
+from hqp_env.envs.reward import mean_pin_force
 from hqp_env.scenarios import builtin_scenario
 from hqp_env.world import Box
 
@@ -111,3 +112,10 @@ def test_infos_hold_plain_deterministic_values():
     }
     info = env.step(np.zeros(8))[-1]
     assert {type(value) for value in info.values()} <= {float, bool, int, str}
+
+
+@pytest.mark.parametrize("n", [1, 3, 4, 7, 8, 9, 13])
+def test_the_mean_pin_force_is_numpys_mean_bit_for_bit(n):
+    pins = np.random.default_rng(n).uniform(0.0, 300.0, n)
+    assert mean_pin_force(pins) == float(pins.mean())
+    assert mean_pin_force(None) == 0.0
