@@ -1,11 +1,8 @@
 r"""True clearance of the robot bodies and the payload plate from the obstacles, from a log.
 
 The bodies are rectangles: each robot's footprint (:class:`~hqp_env.world.RobotSpec`, centred
-on its logged centre pose) and, once mounted, the plate. The plate's rectangle is recovered
-from the log: at its first logged pose (x_P, y_P, ψ_P) the pins hold the plate's holes at the
-offset points p_i, so in the plate frame the holes are q̃_i = R(ψ_P)^T (p_i - (x_P, y_P)), and
-the plate (centred on its pose) has half extents (max q̃ - min q̃) / 2 + margin
-(:class:`~hqp_env.world.PayloadSpec`; exact up to the pins' joint error).
+on its logged centre pose) and, once mounted, the plate: the rectangle of the log's
+``payload_size`` (the world's own plate) centred on the logged payload pose.
 
 The signed distance of a rectangle to an obstacle part is computed with pymunk queries on the
 obstacles' own shapes (:func:`~hqp_env.world.obstacles.build_shapes`): for overlapping shapes
@@ -25,7 +22,6 @@ from collections.abc import Sequence
 import numpy as np
 import pymunk
 
-from hqp_env.kinematics import offset_points
 from hqp_env.mission import MissionLog
 from hqp_env.scenarios.geometry import footprint
 from hqp_env.world.obstacles import Box, Obstacle, build_shapes
@@ -36,20 +32,11 @@ __all__ = ["ClearanceGauge", "min_clearance", "plate_half_extents"]
 _ALL = pymunk.ShapeFilter()
 
 
-def plate_half_extents(log: MissionLog, offset_length: float, margin: float) -> np.ndarray | None:
-    """Half length and half width [m] of the plate, from its first logged pose (module doc).
-
-    Returns:
-        Shape (2,), or ``None`` if the payload was never mounted.
-    """
-    mounted = np.flatnonzero(np.isfinite(log.payload_poses[:, 0]))
-    if mounted.size == 0:
+def plate_half_extents(log: MissionLog) -> np.ndarray | None:
+    """Half length and half width [m] of the plate, or ``None`` if it was never mounted."""
+    if not np.isfinite(log.payload_size).all():
         return None
-    row = int(mounted[0])
-    x, y, psi = log.payload_poses[row]
-    c, s = math.cos(psi), math.sin(psi)
-    local = (offset_points(log.poses[row], offset_length) - (x, y)) @ np.array([[c, -s], [s, c]])
-    return 0.5 * np.ptp(local, axis=0) + margin
+    return 0.5 * log.payload_size
 
 
 class ClearanceGauge:
@@ -112,8 +99,6 @@ def min_clearance(
     log: MissionLog,
     obstacles: Sequence[Obstacle],
     *,
-    offset_length: float,
-    payload_margin: float,
     robot: RobotSpec | None = None,
 ) -> float:
     """Smallest signed distance [m] of a robot body or the plate to an obstacle over a log.
@@ -121,8 +106,6 @@ def min_clearance(
     Args:
         log: the mission's log (poses after every period, payload poses).
         obstacles: the scenario's obstacles.
-        offset_length: l [m], to recover the plate from the pins (see the module doc).
-        payload_margin: the plate's margin [m] around its pin holes.
         robot: the robot body (Husky ``RobotSpec()`` by default).
 
     Returns:
@@ -132,7 +115,7 @@ def min_clearance(
     if gauge.empty:
         return math.inf
     robot = robot if robot is not None else RobotSpec()
-    half = plate_half_extents(log, offset_length, payload_margin)
+    half = plate_half_extents(log)
     candidates: list[tuple[float, Box]] = []
     robot_reach = 0.5 * math.hypot(robot.length, robot.width)
     for row, poses in enumerate(log.poses):

@@ -90,7 +90,7 @@ def _trajectories(log: MissionLog, scenario: Scenario, title: str) -> Figure:
         path = np.vstack((start[i, :2], log.poses[:, i, :2]))
         axes.plot(path[:, 0], path[:, 1], color=colours[i], lw=1.2, label=f"robot {i + 1}")
     robot = RobotSpec()
-    half = plate_half_extents(log, scenario.params.offset_length, scenario.payload.margin)
+    half = plate_half_extents(log)
     for row in _snapshot_rows(log):
         for i, pose in enumerate(log.poses[row]):
             corners = footprint(pose, robot).vertices()

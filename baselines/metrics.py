@@ -10,6 +10,8 @@ spent carrying (``stages == 2``):
 - ``final_heading_error_deg`` / ``final_position_error_m``: |wrap(ψ - ψ_t)| and ||p_c - p_t||
   at the end of the last period, for its target (the last goal once reached);
 - ``time_to_goal_s``: when the last goal was reached (``None`` if it was not);
+- ``min_goal_distance_m``: the smallest ||p_c - p_goal|| to the last goal while it was the
+  target: how close a run that never met the heading tolerance came in position;
 - ``s1_duration_s``: the payload's mounting time, i.e. the first S1 to S2 switch (0 when it
   starts mounted, ``None`` if never); ``reforming_events``: S2 to S1 switches;
 - ``min_clearance_m``: true geometry (:func:`~baselines.clearance.min_clearance`);
@@ -54,6 +56,7 @@ METRIC_NAMES = (
     "max_interdistance_error_s2_after_1s_m",
     "final_heading_error_deg",
     "final_position_error_m",
+    "min_goal_distance_m",
     "s1_duration_s",
     "reforming_events",
     "min_clearance_m",
@@ -83,6 +86,15 @@ def _episodes(flags: np.ndarray) -> int:
     return int(np.count_nonzero(flags[1:] & ~flags[:-1]) + bool(flags[:1].any()))
 
 
+def _min_goal_distance(log: MissionLog) -> float | None:
+    """Smallest centroid distance [m] to the last goal over the rows that tracked it."""
+    tracking = (log.targets == log.goals[-1]).all(axis=1)
+    if not tracking.any():
+        return None
+    errors = log.navigation_errors[tracking]
+    return _number(np.hypot(errors[:, 0], errors[:, 1]).min())
+
+
 def mission_metrics(
     log: MissionLog, scenario: Scenario, median_control_step_us: float = math.nan
 ) -> dict[str, Any]:
@@ -102,13 +114,9 @@ def mission_metrics(
     settled = settled[np.isfinite(settled)]
     last = log.navigation_errors[-1]
     goal_times = [_number(t) for t in log.goal_times]
-    params = scenario.params
-    clearance = min_clearance(
-        log,
-        scenario.obstacles,
-        offset_length=params.offset_length,
-        payload_margin=scenario.payload.margin,
-    )
+    clearance = min_clearance(log, scenario.obstacles)
+    if in_contact.any():  # a contact within a period counts, whatever the pose at its end
+        clearance = min(clearance, 0.0)
     return {
         "reached_goal": log.reached_all_goals,
         "goals_reached": int(np.isfinite(log.goal_times).sum()),
@@ -123,6 +131,7 @@ def mission_metrics(
         ),
         "final_heading_error_deg": _number(math.degrees(abs(last[2]))),
         "final_position_error_m": _number(math.hypot(last[0], last[1])),
+        "min_goal_distance_m": _min_goal_distance(log),
         "s1_duration_s": _number(log.mount_time),
         "reforming_events": int(np.count_nonzero((log.stages[1:] == 1) & (log.stages[:-1] == 2))),
         "min_clearance_m": _number(clearance),

@@ -42,6 +42,8 @@ MC_METRICS = (
     ("collisions", "collisions"),
     ("max_pin_force_N", "max_pin_force_N"),
     ("max_slip_mps", "max_slip_mps"),
+    ("max_wheel_slip_mps", "max_wheel_slip_mps"),
+    ("min_goal_distance_m", "min_goal_distance_m"),
     ("solver_failures", "solver_failures"),
 )
 """(name in the report, key of the run metrics) pairs."""

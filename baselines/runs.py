@@ -23,6 +23,7 @@ from hqp_env.scenarios import Scenario
 
 __all__ = [
     "GOAL_HEADING_TOLERANCE",
+    "SETTLE_TIME",
     "RunResult",
     "RunSpec",
     "execute",
@@ -31,8 +32,11 @@ __all__ = [
 
 GOAL_HEADING_TOLERANCE = math.radians(0.5)
 """Heading error [rad] at which the evaluation counts a goal as reached. *Ours*: 0.5°, tighter
-than the mission runner's 2° so that the heading at the goal is a measurement (the run stops
-at the goal)."""
+than the mission runner's 2°."""
+SETTLE_TIME = 2.0
+"""How long [s] a run keeps tracking the last goal once it is reached. *Ours*: the final
+errors (``final_heading_error_deg``, ``final_position_error_m``) are measured at the end of
+this hold, as the controller's steady state, not at the instant the tolerance is met."""
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,7 @@ def execute(spec: RunSpec, *, dt: float = 0.05) -> RunResult:
         controller=timed,
         waypoints=waypoints,
         heading_tolerance=GOAL_HEADING_TOLERANCE,
+        settle_time=SETTLE_TIME,
     )
     return RunResult(spec, log, mission_metrics(log, spec.scenario, timed.median_us))
 

@@ -58,6 +58,8 @@ class MissionLog:
         goal_times: time each goal was reached [s], NaN if it was not, (k,).
         mount_time: time the payload was mounted [s] (0 if mounted from the start, NaN if
             never).
+        payload_size: the plate's (length, width) [m], centred on its pose (NaN if never
+            mounted), (2,).
         dt: control period [s].
     """
 
@@ -84,6 +86,7 @@ class MissionLog:
     goals: np.ndarray
     goal_times: np.ndarray
     mount_time: float
+    payload_size: np.ndarray
     dt: float
 
     @property
@@ -115,6 +118,7 @@ def run_mission(
     heading_tolerance: float = math.radians(2.0),
     controller: TransportController | None = None,
     waypoints: Sequence[ArrayLike] | None = None,
+    settle_time: float = 0.0,
 ) -> MissionLog:
     """Run the scenario's mission in the physical world and record it.
 
@@ -128,6 +132,8 @@ def run_mission(
             It is reset to the scenario's starting stage. The errors in the log are measured
             by the runner's own tasks (every pair of robots), whatever the controller.
         waypoints: per goal, positions (x, y) [m] to pass through before it (a planner's).
+        settle_time: how long [s] to keep tracking the last goal once it is reached, so that
+            the last rows show the steady state (the scenario's duration still bounds the run).
 
     Returns:
         The mission's log.
@@ -139,6 +145,7 @@ def run_mission(
         waypoints=waypoints,
         position_tolerance=position_tolerance,
         heading_tolerance=heading_tolerance,
+        settle_time=settle_time,
     )
     rows: dict[str, list] = {name: [] for name in _ROW_FIELDS}
     for _ in range(round(scenario.duration / dt)):
@@ -151,6 +158,11 @@ def run_mission(
         goals=simulation.goals.copy(),
         goal_times=simulation.goal_times.copy(),
         mount_time=simulation.mount_time,
+        payload_size=(
+            np.full(2, np.nan)
+            if simulation.world.payload_size is None
+            else simulation.world.payload_size.copy()
+        ),
         dt=dt,
     )
 

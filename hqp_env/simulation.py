@@ -16,7 +16,9 @@ look at the controller's command before choosing what to send:
 The targets are the scenario's goals in order, each optionally preceded by waypoints (from a
 planner). A goal counts as reached when, in S2, the true formation pose is within
 ``position_tolerance`` and ``heading_tolerance`` of it; a waypoint when the centroid is within
-``waypoint_tolerance`` of it (its heading is the next goal's).
+``waypoint_tolerance`` of it (its heading is the next goal's). With a ``settle_time``, the last
+goal stays the target for that long after it is reached (to measure the steady state), and
+only then is the simulation done.
 """
 
 from __future__ import annotations
@@ -98,6 +100,7 @@ class TransportSimulation:
         heading_tolerance: heading error [rad] that counts as reached. *Ours*: 2°.
         waypoint_tolerance: distance [m] of the centroid to a waypoint that counts as
             passed. *Ours*: 0.3 m.
+        settle_time: how long [s] the last goal stays the target after it is reached, >= 0.
 
     Raises:
         ValueError: for non-positive tolerances or waypoints that do not match the goals.
@@ -114,7 +117,10 @@ class TransportSimulation:
         position_tolerance: float = 0.05,
         heading_tolerance: float = math.radians(2.0),
         waypoint_tolerance: float = 0.3,
+        settle_time: float = 0.0,
     ) -> None:
+        if not (math.isfinite(settle_time) and settle_time >= 0):
+            raise ValueError(f"settle_time must be a finite time >= 0 s, got {settle_time!r}")
         if not (position_tolerance > 0 and heading_tolerance > 0 and waypoint_tolerance > 0):
             raise ValueError(
                 "goal and waypoint tolerances must be > 0, got "
@@ -125,6 +131,8 @@ class TransportSimulation:
         self.position_tolerance = float(position_tolerance)
         self.heading_tolerance = float(heading_tolerance)
         self.waypoint_tolerance = float(waypoint_tolerance)
+        self.settle_time = float(settle_time)
+        self._settle_end: float | None = None
         start = Stage.CARRYING if scenario.payload_mounted else Stage.FORMING
         if controller is None:
             controller = TransportController(scenario.shape, scenario.heading_weights, self.params)
@@ -224,11 +232,19 @@ class TransportSimulation:
         points = offset_points(readout.poses, self.params.offset_length)
         navigation_error = self.navigation.error(points, target.pose)
         formation_error = self.formation.error(points)
-        reached = self._reached(output.stage, target, navigation_error)
+        if self._settle_end is not None:  # holding the last goal, already reached
+            reached = False
+            if readout.time >= self._settle_end - 1e-9:
+                self._target += 1
+        else:
+            reached = self._reached(output.stage, target, navigation_error)
         if reached:
             if target.is_goal:
                 self.goal_times[target.goal_index] = readout.time
-            self._target += 1
+            if self.settle_time > 0 and self._target == len(self.targets) - 1:
+                self._settle_end = readout.time + self.settle_time
+            else:
+                self._target += 1
         return PeriodRecord(
             time=start_time,
             output=output,

@@ -128,3 +128,23 @@ def test_bad_waypoints_raise_a_clear_error(waypoints, message):
 def test_a_non_positive_waypoint_tolerance_is_rejected():
     with pytest.raises(ValueError, match="tolerances must be > 0"):
         TransportSimulation(_square(), waypoint_tolerance=0.0)
+
+
+def test_a_settle_time_holds_the_last_goal_after_it_is_reached():
+    simulation = TransportSimulation(_square(GOALS[:1]), settle_time=1.0)
+    records = _run(simulation)
+    reached = [record.goal_reached for record in records]
+    assert reached.count(True) == 1
+    at = reached.index(True)
+    assert simulation.goal_times[0] == pytest.approx(records[at].readout.time)
+    held = records[at + 1 :]
+    assert len(held) == round(1.0 / simulation.world.dt)
+    assert all(record.target is records[at].target for record in held)
+    assert simulation.done
+    # The hold shows the steady state: the heading keeps converging below the tolerance.
+    assert abs(held[-1].navigation_error[2]) < abs(records[at].navigation_error[2])
+
+
+def test_a_negative_settle_time_is_rejected():
+    with pytest.raises(ValueError, match="settle_time"):
+        TransportSimulation(_square(), settle_time=-1.0)

@@ -71,6 +71,9 @@ class Payload:
         high = local.max(axis=0) + spec.margin
         centre_local = 0.5 * (low + high)
         size = (float(high[0] - low[0]), float(high[1] - low[1]))
+        self.size = np.array(size)
+        """The plate's (length, width) [m] along its own axes; its centre is its pose."""
+        self.size.setflags(write=False)
         self.body = pymunk.Body(spec.mass, pymunk.moment_for_box(spec.mass, size))
         self.body.position = (
             c * centre_local[0] - s * centre_local[1],

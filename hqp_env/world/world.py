@@ -200,6 +200,11 @@ class World:
         return self._payload is not None
 
     @property
+    def payload_size(self) -> np.ndarray | None:
+        """The mounted plate's (length, width) [m] along its axes, centred on its pose."""
+        return None if self._payload is None else self._payload.size
+
+    @property
     def readout(self) -> Readout:
         """The latest readout (at construction: time 0, zero forces and wheel speeds)."""
         return self._readout

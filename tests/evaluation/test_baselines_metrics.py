@@ -7,8 +7,9 @@ import pytest
 
 from baselines.clearance import ClearanceGauge, min_clearance, plate_half_extents
 from baselines.metrics import METRIC_NAMES, mission_metrics
-from hqp_env.mission import MissionLog
-from hqp_env.scenarios import Scenario
+from hqp_env.mission import MissionLog, run_mission
+from hqp_env.scenarios import Scenario, builtin_scenario
+from hqp_env.simulation import TransportSimulation
 from hqp_env.world.obstacles import Box, Circle
 
 NAN = math.nan
@@ -56,7 +57,7 @@ def _log(**changes):
         navigation_errors=np.array(
             [[1.0, 0.0, 0.0], [0.5, 0.0, 0.1], [0.0, 0.0, 0.0], [0.3, 0.4, math.radians(-2.0)]]
         ),
-        targets=np.zeros((4, 3)),
+        targets=np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [5.0, 0.0, 0.0], [5.0, 0.0, 0.0]]),
         nearest_obstacle=np.full(4, np.inf),
         solver_iterations=np.zeros(4, dtype=int),
         fallbacks=np.array([False, True, True, False]),
@@ -64,6 +65,7 @@ def _log(**changes):
         goals=np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]]),
         goal_times=np.array([1.0, NAN]),
         mount_time=0.5,
+        payload_size=np.array([0.6, 2.6]),
         dt=0.5,
     )
     fields.update(changes)
@@ -83,9 +85,10 @@ def test_metrics_of_a_hand_made_log():
         "max_interdistance_error_s2_after_1s_m": None,  # S2 ends before 0.5 + 1 s
         "final_heading_error_deg": 2.0,
         "final_position_error_m": 0.5,
+        "min_goal_distance_m": 0.0,  # rows 2 and 3 track the last goal (5, 0, 0)
         "s1_duration_s": 0.5,
         "reforming_events": 1,
-        "min_clearance_m": 0.7,
+        "min_clearance_m": 0.0,  # rows 0 and 2 have contacts; the poses alone give 0.7 m
         "collisions": 2,
         "collision_steps": 2,
         "max_pin_force_N": 5.0,
@@ -99,6 +102,7 @@ def test_metrics_of_a_hand_made_log():
     }
     for key, value in expected.items():
         assert metrics[key] == pytest.approx(value), key
+    assert min_clearance(_log(), _scenario().obstacles) == pytest.approx(0.7)
 
 
 def test_settled_metrics_leave_out_the_first_second_after_mounting():
@@ -130,16 +134,34 @@ def test_reached_goals_contact_episodes_and_a_run_never_mounted():
         "median_control_step_us",
     ):
         assert metrics[key] is None, key
-    # Without the plate only the robots count: robot 0's body in row 2.
-    assert metrics["min_clearance_m"] == pytest.approx(1.505)
+    # Without the plate only the robots count: robot 0's body in row 2; contacts cap it at 0.
+    assert min_clearance(log, _scenario().obstacles) == pytest.approx(1.505)
+    assert metrics["min_clearance_m"] == 0.0
 
 
-def test_plate_extents_come_from_the_pins_at_the_first_mounted_row():
-    np.testing.assert_allclose(plate_half_extents(_log(), 0.2, 0.3), [0.3, 1.3])
-    rotated = _log(
-        payload_poses=np.array([[NAN] * 3, [0.0, 0.0, math.pi / 2], [NAN] * 3, [NAN] * 3])
-    )
-    np.testing.assert_allclose(plate_half_extents(rotated, 0.2, 0.3), [1.3, 0.3], atol=1e-12)
+def test_plate_extents_are_the_logged_plate_size():
+    np.testing.assert_allclose(plate_half_extents(_log()), [0.3, 1.3])
+    assert plate_half_extents(_log(payload_size=np.full(2, np.nan))) is None
+
+
+def test_a_logged_plate_is_the_worlds_plate():
+    scenario = builtin_scenario("experiment").with_changes(time_limit=2.0)
+    simulation = TransportSimulation(scenario)
+    while not simulation.world.payload_mounted:
+        simulation.advance()
+    plate = next(s for s in simulation.world.space.shapes if s.body.mass == scenario.payload.mass)
+    corners = np.array(plate.get_vertices())
+    np.testing.assert_allclose(simulation.world.payload_size, np.ptp(corners, axis=0))
+    assert 2.6 <= simulation.world.payload_size.min() < 2.7  # the 2 m square + 2 x 0.3 m
+    np.testing.assert_array_equal(run_mission(scenario).payload_size, simulation.world.payload_size)
+
+
+def test_a_contact_caps_the_clearance_at_zero():
+    scenario = _scenario()
+    far = mission_metrics(_log(contacts=np.zeros((4, 3), dtype=int)), scenario)
+    touching = mission_metrics(_log(), scenario)
+    assert far["min_clearance_m"] > 0
+    assert touching["min_clearance_m"] == 0.0
 
 
 def test_clearance_of_boxes_outside_and_inside_obstacles():
@@ -154,4 +176,4 @@ def test_clearance_of_boxes_outside_and_inside_obstacles():
     corner = 0.5 * math.hypot(*body)
     turned = Box((0.6 + corner, 3.0), body, math.atan2(body[1], body[0]))
     assert gauge.box_distance(turned) == pytest.approx(0.1)
-    assert min_clearance(_log(), [], offset_length=0.2, payload_margin=0.3) == math.inf
+    assert min_clearance(_log(), []) == math.inf
