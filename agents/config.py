@@ -58,7 +58,8 @@ class TrainConfig:
         env_id: a registered id (``hqp_env/Transport-v0``, ``hqp_env/TransportDisturbed-v0``,
             ``hqp_env/TransportMission-v0``).
         scenario: built-in name, ``"random"`` (a new random scenario per episode) or a file.
-        n_robots: robot count of ``scenario="random"`` (>= 3).
+        n_robots: robot count of ``scenario="random"`` (>= 3); not passed to the
+            environment for other scenarios, which have their own count.
         action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
         env_kwargs: any other keyword of :class:`~hqp_env.envs.TransportEnv`.
         timesteps: environment steps of training, summed over the envs (>= 1).
@@ -150,10 +151,14 @@ class TrainConfig:
 
     @property
     def environment_kwargs(self) -> dict[str, Any]:
-        """Every keyword given to ``gym.make(env_id, ...)``."""
+        """Every keyword given to ``gym.make(env_id, ...)``.
+
+        ``n_robots`` only for ``scenario="random"``: a fixed scenario has its own count.
+        """
+        robots = {"n_robots": self.n_robots} if self.scenario == "random" else {}
         return {
             "scenario": self.scenario,
-            "n_robots": self.n_robots,
+            **robots,
             "action_mode": self.action_mode,
             **self.env_kwargs,
         }

@@ -63,6 +63,14 @@ def test_tiny_training_writes_model_config_and_logs(tiny_run):
     assert "| HQP alone" in (out / "evaluation.md").read_text()
 
 
+def test_n_robots_reaches_the_environment_only_for_random_scenarios():
+    fixed = TrainConfig(scenario="sim2", n_robots=5).environment_kwargs
+    assert "n_robots" not in fixed
+    env = make_env("hqp_env/Transport-v0", **fixed)
+    assert env.action_space.shape == (12,)  # sim2's six robots
+    assert TrainConfig(scenario="random", n_robots=5).environment_kwargs["n_robots"] == 5
+
+
 def test_saved_model_loads_and_acts_in_the_action_space(tiny_run):
     config, run = tiny_run
     model = PPO.load(run.model_path, device="cpu")

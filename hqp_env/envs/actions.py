@@ -16,8 +16,16 @@ the HQP controller's command at the current state:
 
   with the wheel limits J_lim u <= ω_lim hard at both levels. The residual thus moves u only
   within the formation level's optimal set: it can neither change the formation's rate
-  J_f J_x u, nor push a wheel past its limit, nor break an obstacle row the HQP's own
-  command meets. The navigation task is what the residual replaces.
+  J_f J_x u, nor ask a wheel for more than its limit, nor break an obstacle row the HQP's
+  own command meets. The navigation task is what the residual replaces.
+
+What ``safe_residual`` guarantees is about the *command*: its formation rate J_f J_x u
+equals the HQP's (to the solver's precision) and its wheel speeds are within the limits. The
+*physical* formation error is not guaranteed: the bodies follow the commands through
+traction and inertia, so a command that moves faster along the formation's optimal set may
+leave the robots a little further from the shape than the HQP's own (a few centimetres at
+most in the tests). If ``track`` fails (its solver reports a failure), it sends zero
+commands and the step's ``info["fallback"]`` is True.
 
 At a = 0 both residual modes send u_hqp itself, bit for bit (``track`` returns the HQP's
 output unchanged when the reference is its command).
@@ -25,12 +33,14 @@ output unchanged when the reference is its command).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from hqp_env.controller import ControlOutput, TransportController
 from hqp_env.params import ControllerParams
 
-__all__ = ["RESIDUAL_FRACTION", "ActionMap", "checked_action", "largest_speeds"]
+__all__ = ["RESIDUAL_FRACTION", "ActionMap", "Commands", "checked_action", "largest_speeds"]
 
 RESIDUAL_FRACTION = 0.5
 """Default residual scale as a fraction of the largest speeds (*ours*)."""
@@ -43,11 +53,14 @@ def largest_speeds(params: ControllerParams) -> np.ndarray:
 
 
 def checked_action(action: object, n: int, name: str = "action") -> np.ndarray:
-    """A flat action of 2n finite numbers as (n, 2) floats, clipped to [-1, 1].
+    """A flat action of 2n finite real numbers as (n, 2) floats, clipped to [-1, 1].
 
     Raises:
-        ValueError: for a wrong shape or a NaN or infinite entry, saying which.
+        ValueError: for complex numbers, a wrong shape or a NaN or infinite entry, saying
+            which.
     """
+    if np.iscomplexobj(action):
+        raise ValueError(f"{name} must be real numbers, got complex values {action!r}")
     array = np.asarray(action, dtype=float)
     if array.shape != (2 * n,):
         raise ValueError(
@@ -58,6 +71,19 @@ def checked_action(action: object, n: int, name: str = "action") -> np.ndarray:
         bad = np.flatnonzero(~np.isfinite(array)).tolist()
         raise ValueError(f"{name} must be finite; entries {bad} are {array[bad].tolist()}")
     return np.minimum(np.maximum(array, -1.0), 1.0).reshape(n, 2)
+
+
+class Commands(NamedTuple):
+    """The commands of an action, and whether producing them failed.
+
+    Attributes:
+        commands: (v, ω) per robot [m/s, rad/s], (n, 2).
+        fallback: ``safe_residual``'s :meth:`~hqp_env.TransportController.track` failed
+            (and sent its fallback, zero commands); always False in the other modes.
+    """
+
+    commands: np.ndarray
+    fallback: bool
 
 
 class ActionMap:
@@ -74,18 +100,22 @@ class ActionMap:
 
     def commands(
         self, action: np.ndarray, output: ControlOutput, controller: TransportController
-    ) -> np.ndarray:
+    ) -> Commands:
         """The (v, ω) per robot [m/s, rad/s], (n, 2), for a checked (n, 2) action.
 
         Args:
             action: the action, from :func:`checked_action`.
             output: the controller's output at the current state.
             controller: the controller that produced ``output`` (for ``safe_residual``).
+
+        Returns:
+            The commands, with the tracked output's ``fallback`` in ``safe_residual`` mode.
         """
         step = action * self.scale
         if self.mode == "direct":
-            return step
+            return Commands(step, False)
         reference = output.commands + step
         if self.mode == "residual":
-            return reference
-        return controller.track(output, reference).commands
+            return Commands(reference, False)
+        tracked = controller.track(output, reference)
+        return Commands(tracked.commands, tracked.fallback)

@@ -1,10 +1,11 @@
 """The environments' keyword arguments, checked once at construction.
 
 Every keyword of :class:`~hqp_env.envs.TransportEnv` and
-:class:`~hqp_env.envs.TransportParallelEnv` besides ``scenario``, ``action_mode`` and
-``render_mode`` belongs to one of three frozen dataclasses: :class:`EpisodeConfig` (how an
-episode starts and ends), :class:`PlantOptions` (disturbances the controller does not know
-about) and :class:`~hqp_env.envs.reward.RewardWeights`. :func:`split_options` sorts the
+:class:`~hqp_env.envs.TransportParallelEnv` besides ``scenario``, ``action_mode``,
+``render_mode``, ``render_width`` and ``render_height`` belongs to one of three frozen
+dataclasses: :class:`EpisodeConfig` (how an episode starts and ends), :class:`PlantOptions`
+(disturbances the controller does not know about, and the ``controller`` settings) and
+:class:`~hqp_env.envs.reward.RewardWeights`. :func:`split_options` sorts the
 keywords into them and names any keyword it does not know.
 """
 
@@ -14,16 +15,26 @@ import math
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
+from inspect import signature
 from typing import Any, Literal
 
+import numpy as np
+import pymunk
+
+from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import RewardWeights
+from hqp_env.params import ControllerParams
+from hqp_env.world import RobotSpec, World
 
 __all__ = [
     "ACTION_MODES",
     "DISTURBED_PRESET",
+    "MAX_SCALE_RATIO",
     "START_MODES",
     "EpisodeConfig",
     "PlantOptions",
+    "check_for_params",
+    "longest_period",
     "split_options",
 ]
 
@@ -40,9 +51,35 @@ DISTURBED_PRESET = {
 """The ``disturbances="disturbed"`` preset (*ours*): wheels that follow their commands with a
 0.3 s lag, wheel radii 5 % too large and too small on alternate robots (the pair repeats over
 the team) and half the traction. The HQP alone still reaches its goals, with pin forces about
-ten times larger and visible wheel slip (the tests measure them). The localisation noise
-is left to the scenario and the ``position_noise`` / ``heading_noise`` keywords: noise above a
-few millimetres needs the S1/S2 switch thresholds raised (see the ``experiment`` scenario)."""
+ten times larger and visible wheel slip (the tests measure them). The preset adds no
+localisation noise: that is the scenario's and the ``position_noise`` / ``heading_noise``
+keywords' (see :func:`~hqp_env.envs.scenario_source.noise_thresholds`)."""
+
+
+MAX_SCALE_RATIO = 10.0
+"""Largest ``action_scale`` as a multiple of the largest speeds (*ours*): beyond it an action
+is a saturation switch, and the ``safe_residual`` QP's numbers lose their precision."""
+
+_WORLD_SUBSTEPS = signature(World).parameters["substeps"].default
+
+
+def longest_period(params: ControllerParams, robot: RobotSpec | None = None) -> float:
+    r"""The longest control period dt [s] the world's explicit slip-force law allows.
+
+    The world steps N = 10 physics substeps h = dt / N per period, and
+    :func:`~hqp_env.world.robots.check_stiffness` needs 2 k h / m <= 1 and
+    k b² h / (2 I) <= 1 (k the slip stiffness, m the mass, I the body's moment, b the
+    track), so dt <= N min(m / (2 k), 2 I / (k b²)): 0.5 s for the Husky.
+
+    Args:
+        params: the controller's parameters (their track width b).
+        robot: the robot bodies; ``RobotSpec()`` (what the simulation builds) by default.
+    """
+    spec = robot if robot is not None else RobotSpec()
+    moment = pymunk.moment_for_box(spec.mass, (spec.length, spec.width))
+    k = spec.slip_stiffness
+    substep = min(spec.mass / (2.0 * k), 2.0 * moment / (k * params.track_width**2))
+    return _WORLD_SUBSTEPS * substep
 
 
 def _positive(value: object, name: str, unit: str) -> float:
@@ -63,25 +100,34 @@ class EpisodeConfig:
             offset points), all heading along the formation, the payload mounted.
             ``"mission"``: the scenario as it is, S1 (forming, no payload) first unless the
             scenario mounts the payload from the start.
-        action_scale: (v [m/s], ω [rad/s]) that an action of 1 stands for. ``None``: the
+        action_scale: (v [m/s], ω [rad/s]) that an action of 1 stands for, a pair (list,
+            tuple or array) of finite numbers > 0, each at most ``MAX_SCALE_RATIO`` (10) times
+            the largest speed below (checked against the scenario's wheels). ``None``: the
             largest speeds the wheel limits allow, v_max = r max|ω_wheel| and
             ω_max = 2 v_max / b, in ``direct`` mode, and half of them in ``residual`` and
             ``safe_residual`` modes.
-        n_robots: robot count of ``scenario="random"`` (fixed, so that the spaces are).
-        dt: control period [s].
+        n_robots: robot count of ``scenario="random"`` (fixed, so that the spaces are);
+            ``None`` (default): 4 for ``"random"``, the scenario's own count otherwise. Given
+            with a fixed scenario, it must equal the scenario's count.
+        dt: control period [s], > 0 and at most the longest period the physics allows
+            (0.5 s for the Husky; see :func:`~hqp_env.envs.config.longest_period`).
         time_limit: episode length [s] before truncation; ``None``: the scenario's
             :attr:`~hqp_env.scenarios.Scenario.duration`.
         obstacle_slots: nearest obstacles observed per query point (the centroid in the
             centralised observation, each robot's offset point in the local ones), >= 1.
         formation_limit: the episode terminates with a formation breach when the true
-            ||d - d*|| [m] exceeds its value at reset by more than this, > 0.
+            ||d - d*|| [m] exceeds the lowest value it has reached so far in the episode
+            (its value at reset included) by more than this, > 0. Once the team has formed,
+            pulling the robots this far out of shape is a breach. In S2 the pins hold the
+            shape (pulling against them shows as pin forces, which the reward penalises), so
+            a breach is mostly an S1 event.
         terminate_on_collision: end the episode at the first contact (robot or payload with
             an obstacle, robot with robot); otherwise only penalise it.
     """
 
     start: Literal["carrying", "mission"] = "carrying"
     action_scale: tuple[float, float] | None = None
-    n_robots: int = 4
+    n_robots: int | None = None
     dt: float = 0.05
     time_limit: float | None = None
     obstacle_slots: int = 3
@@ -93,6 +139,8 @@ class EpisodeConfig:
             raise ValueError(f"start must be one of {START_MODES}, got {self.start!r}")
         if self.action_scale is not None:
             scale = self.action_scale
+            if isinstance(scale, np.ndarray):
+                scale = scale.tolist()
             if isinstance(scale, str) or not isinstance(scale, Sequence) or len(scale) != 2:
                 raise ValueError(
                     f"action_scale must be a pair (v [m/s], ω [rad/s]) or None, got {scale!r}"
@@ -104,6 +152,8 @@ class EpisodeConfig:
             object.__setattr__(self, "action_scale", pair)
         for name, low in (("n_robots", 3), ("obstacle_slots", 1)):
             value = getattr(self, name)
+            if name == "n_robots" and value is None:
+                continue
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
             object.__setattr__(self, name, int(value))
@@ -119,13 +169,40 @@ class EpisodeConfig:
             )
 
 
+def check_for_params(episode: EpisodeConfig, params: ControllerParams) -> None:
+    """Check the episode's ``dt`` and ``action_scale`` against a scenario's robots.
+
+    Raises:
+        ValueError: for a dt above :func:`longest_period`, or an action scale above
+            ``MAX_SCALE_RATIO`` times :func:`~hqp_env.envs.actions.largest_speeds`.
+    """
+    longest = longest_period(params)
+    if episode.dt > longest:
+        raise ValueError(
+            f"dt must be > 0 and <= {longest:.3g} s, the longest control period the physics "
+            f"substeps keep stable, got {episode.dt!r}; use a shorter control period"
+        )
+    if episode.action_scale is not None:
+        bound = MAX_SCALE_RATIO * largest_speeds(params)
+        for index, (value, top, unit) in enumerate(
+            zip(episode.action_scale, bound, ("m/s", "rad/s"), strict=True)
+        ):
+            if value > top:
+                raise ValueError(
+                    f"action_scale[{index}] must be at most {MAX_SCALE_RATIO:g} times the "
+                    f"largest speed the wheels allow, {top:.3g} {unit}, got {value!r}"
+                )
+
+
 @dataclass(frozen=True)
 class PlantOptions:
-    """Disturbances and localisation noise, on top of the scenario's own.
+    """Disturbances, localisation noise and controller settings, on top of the scenario's own.
 
     Each field left at ``None`` keeps the scenario's value (or the preset's). The plant
-    fields are those of :class:`~hqp_env.world.Disturbances` (one number, or one per robot);
-    the noise fields those of :class:`~hqp_env.scenarios.Noise`.
+    fields are those of :class:`~hqp_env.world.Disturbances` (one number, or one per robot,
+    as a list, tuple or array); the noise fields those of :class:`~hqp_env.scenarios.Noise`.
+    When a noise keyword is given, the S1/S2 switch thresholds are raised to suit the noise
+    (:func:`~hqp_env.envs.scenario_source.noise_thresholds`; never lowered).
 
     Attributes:
         disturbances: ``"scenario"`` (default) or ``"disturbed"`` for
@@ -136,6 +213,9 @@ class PlantOptions:
         traction_scale: fraction of the nominal traction, > 0.
         position_noise: standard deviation of the localisation error in x and y [m], >= 0.
         heading_noise: standard deviation of the heading error [rad], >= 0.
+        controller: :class:`~hqp_env.params.ControllerParams` overrides by field name (e.g.
+            ``{"carry_threshold": 0.1}``), merged over the scenario's own and validated by
+            the :class:`~hqp_env.scenarios.Scenario`; they win over the noise rule.
     """
 
     disturbances: Literal["scenario", "disturbed"] = "scenario"
@@ -144,6 +224,7 @@ class PlantOptions:
     traction_scale: float | Sequence[float] | None = None
     position_noise: float | None = None
     heading_noise: float | None = None
+    controller: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.disturbances not in ("scenario", "disturbed"):
@@ -151,11 +232,20 @@ class PlantOptions:
                 f"disturbances must be 'scenario' or 'disturbed' (the preset), got "
                 f"{self.disturbances!r}"
             )
+        if self.controller is not None and not isinstance(self.controller, Mapping):
+            raise ValueError(
+                "controller must be a mapping of ControllerParams fields to values, e.g. "
+                f"{{'carry_threshold': 0.1}}, got {self.controller!r}"
+            )
+        for item in fields(self)[1:-1]:
+            value = getattr(self, item.name)
+            if isinstance(value, np.ndarray):
+                object.__setattr__(self, item.name, value.tolist())
 
     def overrides(self) -> dict[str, Any]:
-        """The fields that change the scenario, the preset's first, then the keywords'."""
+        """The plant and noise fields that change the scenario, the preset's first."""
         values: dict[str, Any] = dict(DISTURBED_PRESET) if self.disturbances == "disturbed" else {}
-        for item in fields(self)[1:]:
+        for item in fields(self)[1:-1]:
             value = getattr(self, item.name)
             if value is not None:
                 values[item.name] = value

@@ -14,8 +14,15 @@ the observations are made of. Per step:
 
 An episode ends (``terminated``) when the last goal is reached, at a contact (unless
 ``terminate_on_collision`` is off) or at a formation breach (true ||d - d*|| more than
-``formation_limit`` above its value at reset); it is ``truncated`` when the time limit
-passes first.
+``formation_limit`` above the lowest value it has reached so far in the episode, its value at
+reset included); it is ``truncated`` when the time limit passes first. In S2 the pins hold
+the shape, so a breach is mostly an S1 event; pulling against the pins shows as pin forces,
+which the reward penalises.
+
+The localisation noise of an episode is drawn from a generator seeded from the
+environment's generator (``reset(seed)``), not from ``scenario.seed``: with noise on, the
+a = 0 episode equals ``TransportSimulation(scenario, rng=...)`` given that same generator,
+not :func:`~hqp_env.mission.run_mission` (which seeds from ``scenario.seed``).
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ import numpy as np
 
 from hqp_env.controller import ControlOutput
 from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
-from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions
+from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
 from hqp_env.envs.observation import FeatureBuilder, Features
 from hqp_env.envs.reward import (
     RewardWeights,
@@ -73,7 +80,9 @@ class TransportCore:
         weights: reward weights.
 
     Raises:
-        ValueError: for an unknown action mode or a scenario that cannot be prepared.
+        ValueError: for an unknown action mode, a scenario that cannot be prepared, an
+            ``n_robots`` that differs from a fixed scenario's count, or a ``dt`` or
+            ``action_scale`` too large for the scenario's robots.
     """
 
     def __init__(
@@ -90,6 +99,7 @@ class TransportCore:
         self.episode = episode
         self.weights = weights
         self.source = ScenarioSource(scenario, episode.start, plant, episode.n_robots)
+        check_for_params(episode, self.source.params)
         self.n = self.source.n
         self._current: TransportSimulation | None = None
         self.output: ControlOutput | None = None
@@ -101,7 +111,7 @@ class TransportCore:
         self._max_steps = 0
         self._steps = 0
         self._goals_reached = 0
-        self._breach_error = math.inf
+        self._lowest_error = math.inf
         self._distance = 0.0
 
     @property
@@ -117,6 +127,9 @@ class TransportCore:
 
     def reset(self, rng: np.random.Generator) -> dict[str, Any]:
         """Start an episode; its scenario (if random) and its noise are drawn from ``rng``.
+
+        The noise generator is ``default_rng(rng.integers(2**63 - 1))``, drawn after the
+        scenario (module doc).
 
         Returns:
             The reset info: stage, true formation error [m], time [s] and scenario name.
@@ -141,7 +154,7 @@ class TransportCore:
         points = offset_points(simulation.world.readout.poses, scenario.params.offset_length)
         distances = simulation.formation.evaluate(points)[1]
         start_error = math.sqrt(distances @ distances)
-        self._breach_error = start_error + self.episode.formation_limit
+        self._lowest_error = start_error
         self._distance = self._target_distance(points)
         self._features = None
         self.finished = False
@@ -160,7 +173,8 @@ class TransportCore:
         a formation breach, else 0.0), ``is_success``, ``collided``, ``formation_breach``,
         ``formation_error`` (true ||d - d*|| [m]), ``stage`` (``"S1"`` or ``"S2"``, the
         stage that produced the period's command), ``goals_reached``, ``fallback`` (the
-        controller's solver failed) and ``time`` [s]. All are plain Python values.
+        controller's solver failed, or in ``safe_residual`` mode the tracking QP did, and a
+        zero command was sent) and ``time`` [s]. All are plain Python values.
 
         Raises:
             RuntimeError: before :meth:`reset` or after the episode has ended.
@@ -170,7 +184,7 @@ class TransportCore:
             raise RuntimeError("the episode has ended (terminated or truncated); call reset()")
         output = self.output
         assert output is not None and self._actions is not None
-        commands = self._actions.commands(action, output, simulation.controller)
+        commands, track_failed = self._actions.commands(action, output, simulation.controller)
         record = simulation.advance(commands)
         self._steps += 1
         self._goals_reached += record.goal_reached
@@ -179,7 +193,8 @@ class TransportCore:
         succeeded = simulation.done
         error = record.formation_error
         error_norm = math.sqrt(error @ error)
-        breach = error_norm > self._breach_error
+        breach = error_norm > self._lowest_error + self.episode.formation_limit
+        self._lowest_error = min(self._lowest_error, error_norm)
         distance = navigation_distance(record.navigation_error, self.weights.heading_length)
         terms = reward_terms(
             self.weights,
@@ -210,16 +225,21 @@ class TransportCore:
             formation_error=error_norm,
             stage=output.stage.value,
             goals_reached=self._goals_reached,
-            fallback=output.fallback,
+            fallback=output.fallback or track_failed,
             time=readout.time,
         )
         return StepOutcome(float(sum(terms.values())), terminated, truncated, info)
 
     def features(self) -> Features:
-        """The features of the current state (computed once per step)."""
+        """The features of the current state (computed once per step).
+
+        Raises:
+            RuntimeError: before the first :meth:`reset`.
+        """
         if self._features is None:
+            simulation = self.simulation  # the clear error before the first reset
             assert self._builder is not None
-            self._features = self._builder.features(self.simulation, self.output)
+            self._features = self._builder.features(simulation, self.output)
         return self._features
 
     def _target_distance(self, points: np.ndarray) -> float:

@@ -21,7 +21,7 @@ from hqp_env.envs.layouts import (
     others_index,
 )
 from hqp_env.envs.observation import OBSERVATION_LIMIT
-from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
 from hqp_env.scenarios import Scenario
 
 __all__ = ["TransportParallelEnv"]
@@ -95,6 +95,7 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         episode, plant, weights = split_options(options)
         self._core = TransportCore(scenario, action_mode, episode, plant, weights)
         self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
+        self.metadata = instance_metadata(type(self).metadata, episode.dt)
         self.render_mode = render_mode
         n, slots = self._core.n, episode.obstacle_slots
         self.possible_agents = [f"robot_{index}" for index in range(n)]
@@ -145,7 +146,7 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         """Apply every agent's action for one control period.
 
         Raises:
-            ValueError: for a missing, unknown, wrongly shaped or non-finite action.
+            ValueError: for a missing, unknown, wrongly shaped, complex or non-finite action.
             RuntimeError: before reset() or after the episode has ended.
         """
         if not self.agents:
@@ -174,7 +175,11 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         return observations, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        """The centralised observation of the current state (in :attr:`state_space`)."""
+        """The centralised observation of the current state (in :attr:`state_space`).
+
+        Raises:
+            RuntimeError: before the first :meth:`reset`.
+        """
         return centralised_observation(self._core.features())
 
     def render(self) -> np.ndarray | None:

@@ -10,10 +10,17 @@ ENTRY_POINT = "hqp_env.envs.transport_env:TransportEnv"
 
 ENV_IDS = {
     "hqp_env/Transport-v0": {},
-    "hqp_env/TransportDisturbed-v0": {"disturbances": "disturbed"},
+    "hqp_env/TransportDisturbed-v0": {"scenario": "sim2", "disturbances": "disturbed"},
     "hqp_env/TransportMission-v0": {"start": "mission"},
 }
-"""Registered ids and the keywords each sets (see :class:`~hqp_env.envs.TransportEnv`)."""
+"""Registered ids and the keywords each sets (see :class:`~hqp_env.envs.TransportEnv`).
+
+``TransportDisturbed-v0`` defaults to the noise-free ``sim2`` scenario, not to
+``experiment`` (the other ids' default): the preset's 0.3 s actuator lag low-pass filters the
+wheel commands, and with it the ``experiment`` scenario's 0.034 m localisation noise, so on
+``experiment`` the "disturbed" HQP would fight its own pins less than the nominal one (mean
+pin force 77 N against 180 N). Without noise the preset only makes things worse: larger pin
+forces and wheel slip. A ``scenario`` keyword still overrides the default."""
 
 
 def register_envs() -> None:

@@ -6,18 +6,39 @@ environments work without a display until something is rendered).
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
 
 from hqp_env.simulation import TransportSimulation
 
-__all__ = ["RENDER_FPS", "RENDER_MODES", "EnvRenderer"]
+__all__ = ["RENDER_FPS", "RENDER_MODES", "EnvRenderer", "instance_metadata"]
 
 RENDER_MODES = ("human", "rgb_array")
 """Accepted ``render_mode`` values (besides ``None``)."""
 RENDER_FPS = 20
-"""Frames per second in the environments' metadata: real time at the default dt of 0.05 s."""
+"""Frames per second in the environment classes' metadata: real time at the default dt of
+0.05 s. Each instance's ``metadata["render_fps"]`` is 1 / dt of its own period."""
+
+
+def instance_metadata(metadata: dict[str, Any], dt: float) -> dict[str, Any]:
+    """A copy of a class's ``metadata`` with ``render_fps`` = 1 / dt [1/s] (real time)."""
+    return {**metadata, "render_fps": 1.0 / dt}
+
+
+def _check_size(width: object, height: object) -> None:
+    """Raise ValueError unless (width, height) is a frame size the renderer can draw."""
+    from hqp_env.render import MIN_HEIGHT, MIN_WIDTH
+
+    for name, value, smallest in (
+        ("render_width", width, MIN_WIDTH),
+        ("render_height", height, MIN_HEIGHT),
+    ):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < smallest:
+            raise ValueError(
+                f"{name} must be an integer number of pixels >= {smallest}, got {value!r}"
+            )
 
 
 class EnvRenderer:
@@ -26,11 +47,14 @@ class EnvRenderer:
     Args:
         render_mode: ``"human"`` (a pygame window), ``"rgb_array"`` or ``None``.
         fps: frame rate of ``human`` rendering [1/s] (1 / dt shows real time).
-        width: frame width [px].
-        height: frame height [px].
+        width: frame width [px], an integer >= :data:`~hqp_env.render.MIN_WIDTH` (320).
+        height: frame height [px], an integer >= :data:`~hqp_env.render.MIN_HEIGHT` (240).
+
+    The frame size is checked here, with a render mode (without one it is unused, and
+    pygame is not imported).
 
     Raises:
-        ValueError: for an unknown render mode.
+        ValueError: for an unknown render mode, or a frame size the renderer cannot draw.
     """
 
     def __init__(
@@ -40,6 +64,8 @@ class EnvRenderer:
             raise ValueError(
                 f"render_mode must be None or one of {RENDER_MODES}, got {render_mode!r}"
             )
+        if render_mode is not None:
+            _check_size(width, height)
         self.render_mode = render_mode
         self.fps = fps
         self.width = width

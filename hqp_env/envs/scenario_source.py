@@ -1,28 +1,70 @@
 """The scenario of each episode: resolved once, or drawn per reset, then prepared.
 
-Preparing applies the episode options to a scenario with one
-:meth:`~hqp_env.scenarios.Scenario.with_changes` (one validation): the ``carrying`` start
-(robots placed in the exact desired shape, payload mounted) and the plant options
-(disturbances and localisation noise).
+Preparing applies the episode options to a scenario with
+:meth:`~hqp_env.scenarios.Scenario.with_changes` (each change validated): first the
+controller settings (the ``controller`` keyword and the noise rule below), then the
+``carrying`` start (robots placed in the exact desired shape, payload mounted) and the plant
+options (disturbances and localisation noise) together.
+
+**Noise and the S1/S2 switch.** The controller switches stages on the formation error it
+sees, ||d - d*|| of the noisy offset points. With independent position noise of standard
+deviation σ on each offset point, each of the m = n(n - 1)/2 inter-distance errors gets a
+standard deviation of about √2 σ, so a perfect formation is seen with ||d - d*|| ≈ √(2m) σ.
+A heading error δθ moves an offset point by l δθ (l the offset length), so
+σ = √(σ_p² + (l σ_θ)²). When the environment's ``position_noise`` / ``heading_noise``
+keywords set the noise, the scenario's thresholds are raised to at least
+
+    carry_threshold = 1.3 √(2m) σ,    reform_threshold = 3 √(2m) σ
+
+(:func:`noise_thresholds`): the switch to S2 happens within a few steps once formed, and the
+noise alone does not throw the team back to S1. For n = 4 and σ = 0.034 m this gives 0.153 /
+0.353 m, the ``experiment`` scenario's own 0.15 / 0.35 m. A scenario's own thresholds are
+never lowered, and the ``controller`` keyword's values win over the rule.
 """
 
 from __future__ import annotations
 
+import math
 import os
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from hqp_env.envs.config import PlantOptions
 from hqp_env.kinematics import offset_points
+from hqp_env.params import ControllerParams
 from hqp_env.scenarios import Noise, Scenario, random_scenario, resolve_scenario
 from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.tasks import NavigationTask
 from hqp_env.world import Disturbances
 
-__all__ = ["ScenarioSource", "carrying_start"]
+__all__ = ["DEFAULT_RANDOM_ROBOTS", "ScenarioSource", "carrying_start", "noise_thresholds"]
 
 _NOISE_FIELDS = {"position_noise": "position_std", "heading_noise": "heading_std"}
 _SEED_BOUND = 2**31 - 1
+DEFAULT_RANDOM_ROBOTS = 4
+"""Robot count of ``scenario="random"`` when ``n_robots`` is not given."""
+CARRY_NOISE_RATIO = 1.3
+"""carry_threshold / (√(2m) sigma) of the noise rule (*ours*, module doc)."""
+REFORM_NOISE_RATIO = 3.0
+"""reform_threshold / (√(2m) sigma) of the noise rule (*ours*, module doc)."""
+
+
+def noise_thresholds(n: int, noise: Noise, offset_length: float) -> tuple[float, float]:
+    """(carry, reform) thresholds [m] that suit localisation noise (module doc).
+
+    Args:
+        n: robot count; m = n(n - 1)/2 inter-distances.
+        noise: the localisation noise (σ_p [m], σ_θ [rad]).
+        offset_length: l [m].
+
+    Returns:
+        (1.3 √(2m) σ, 3 √(2m) σ) with σ = √(σ_p² + (l σ_θ)²).
+    """
+    sigma = math.hypot(noise.position_std, offset_length * noise.heading_std)
+    seen = math.sqrt(n * (n - 1)) * sigma  # √(2m) σ
+    return CARRY_NOISE_RATIO * seen, REFORM_NOISE_RATIO * seen
 
 
 def carrying_start(scenario: Scenario) -> np.ndarray:
@@ -51,10 +93,22 @@ def _per_robot(value: float | tuple[float, ...] | list[float], n: int) -> float 
     return value
 
 
+def _controller(scenario: Scenario, noise: Noise | None, explicit: Mapping[str, Any]) -> dict:
+    """The scenario's controller overrides, raised for ``noise`` (if given), then ``explicit``."""
+    if noise is None:
+        return {**scenario.controller, **explicit}
+    own = scenario.params
+    offset_length = explicit.get("offset_length", own.offset_length)
+    carry, reform = noise_thresholds(scenario.n, noise, offset_length)
+    raised = {
+        "carry_threshold": max(own.carry_threshold, carry),
+        "reform_threshold": max(own.reform_threshold, reform),
+    }
+    return {**scenario.controller, **raised, **explicit}
+
+
 def _prepared(scenario: Scenario, start: str, plant: PlantOptions) -> Scenario:
     changes: dict[str, object] = {}
-    if start == "carrying" and not scenario.payload_mounted:
-        changes.update(robots=carrying_start(scenario), payload_mounted=True)
     overrides = plant.overrides()
     plant_fields = {
         name: _per_robot(value, scenario.n)
@@ -80,6 +134,14 @@ def _prepared(scenario: Scenario, start: str, plant: PlantOptions) -> Scenario:
         base = scenario.noise
         merged_noise = {"position_std": base.position_std, "heading_std": base.heading_std}
         changes["noise"] = Noise(**{**merged_noise, **noise})
+    if noise or plant.controller:
+        controller = _controller(scenario, changes.get("noise"), plant.controller or {})
+        try:
+            scenario = scenario.with_changes(controller=controller)
+        except ValueError as error:
+            raise ValueError(f"controller keyword: {error}") from error
+    if start == "carrying" and not scenario.payload_mounted:
+        changes.update(robots=carrying_start(scenario), payload_mounted=True)
     return scenario.with_changes(**changes) if changes else scenario
 
 
@@ -91,11 +153,18 @@ class ScenarioSource:
             per reset, seeded from the environment's generator), the path of a scenario file
             or a :class:`~hqp_env.scenarios.Scenario`.
         start: ``"carrying"`` or ``"mission"`` (see :class:`~hqp_env.envs.EpisodeConfig`).
-        plant: disturbances and noise to apply.
-        n_robots: robot count of random scenarios.
+        plant: disturbances, noise and controller settings to apply.
+        n_robots: robot count of random scenarios (``None``: ``DEFAULT_RANDOM_ROBOTS``);
+            for a fixed scenario ``None`` or its own count.
+
+    Attributes:
+        n: the robot count of every episode.
+        params: the controller parameters of every episode's robots (a random scenario's
+            are the defaults with the ``controller`` keyword's overrides).
 
     Raises:
-        ValueError: for a scenario that cannot be resolved or prepared.
+        ValueError: for a scenario that cannot be resolved or prepared, or an ``n_robots``
+            that differs from a fixed scenario's robot count.
     """
 
     def __init__(
@@ -103,17 +172,28 @@ class ScenarioSource:
         spec: str | os.PathLike[str] | Scenario,
         start: str,
         plant: PlantOptions,
-        n_robots: int,
+        n_robots: int | None,
     ) -> None:
         self._start = start
         self._plant = plant
         self._random = isinstance(spec, str) and spec == "random"
         if self._random:
             self._fixed = None
-            self.n = n_robots
-        else:
-            self._fixed = _prepared(resolve_scenario(spec), start, plant)
-            self.n = self._fixed.n
+            self.n = n_robots if n_robots is not None else DEFAULT_RANDOM_ROBOTS
+            try:
+                self.params = ControllerParams(**(plant.controller or {}))
+            except (TypeError, ValueError) as error:
+                raise ValueError(f"controller keyword: {error}") from error
+            return
+        self._fixed = _prepared(resolve_scenario(spec), start, plant)
+        self.n = self._fixed.n
+        self.params = self._fixed.params
+        if n_robots is not None and n_robots != self.n:
+            raise ValueError(
+                f"n_robots={n_robots} but the scenario {self._fixed.name!r} has {self.n} "
+                "robots; n_robots only sets the robot count of scenario='random' (leave it out "
+                "or give the scenario's count)"
+            )
 
     def draw(self, rng: np.random.Generator) -> Scenario:
         """The scenario of the next episode (the same one unless ``spec`` is ``"random"``)."""

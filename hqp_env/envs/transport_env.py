@@ -15,7 +15,7 @@ from hqp_env.envs.config import split_options
 from hqp_env.envs.core import TransportCore
 from hqp_env.envs.layouts import centralised_observation, centralised_size
 from hqp_env.envs.observation import OBSERVATION_LIMIT
-from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
 from hqp_env.scenarios import Scenario
 
 __all__ = ["TransportEnv"]
@@ -49,10 +49,14 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
     ``safe_residual`` solves the hierarchy (1) the step's formation level (in S1 with its
     individual obstacle rows), its optimum kept; (2) min ||u - (u_hqp + s ⊙ a)||² under the
     step's team obstacle rows (S2); with the wheel limits hard at both levels. The residual
-    can only move u within the formation level's optimum: it cannot change the formation's
-    rate J_f J_x u, push a wheel past its limit, or break an obstacle row that the HQP's own
-    command meets; it takes the place of the navigation task. At a = 0, ``residual`` and
-    ``safe_residual`` send u_hqp bit for bit, so the episode is the HQP's own.
+    can only move u within the formation level's optimum: it cannot change the command's
+    formation rate J_f J_x u, ask a wheel for more than its limit, or break an obstacle row
+    that the HQP's own command meets; it takes the place of the navigation task. These are
+    guarantees on the command, not on the physical formation error: the bodies follow the
+    commands through traction and inertia, so the true ||d - d*|| may lag a few centimetres
+    behind the HQP's own. If the tracking QP fails, zero commands are sent and
+    ``info["fallback"]`` is True. At a = 0, ``residual`` and ``safe_residual`` send u_hqp bit
+    for bit, so the episode is the HQP's own.
 
     ## Observation Space
 
@@ -92,15 +96,21 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
     shape at the scenario's start formation pose. ``start="mission"``: the scenario's own
     start (S1 forming first, the payload mounted at the controller's switch). The
     localisation noise, and for ``scenario="random"`` the scenario itself, are drawn from the
-    environment's ``np_random``.
+    environment's ``np_random`` (seeded by ``reset(seed)``), not from ``scenario.seed``: with
+    noise on, the a = 0 episode equals ``TransportSimulation(scenario, rng=...)`` given the
+    same noise generator (:meth:`~hqp_env.envs.core.TransportCore.reset` says which), not
+    ``run_mission(scenario)``.
 
     ## Episode End
 
     Terminated when the last goal is reached (``info["is_success"]``), at a contact (robot
     or payload with an obstacle, robot with robot; unless ``terminate_on_collision=False``)
-    or at a formation breach (true ||d - d*|| more than ``formation_limit`` above its value
-    at reset). Truncated at the time limit (``time_limit``, by default the scenario's
-    ``duration``).
+    or at a formation breach: the true ||d - d*|| more than ``formation_limit`` above the
+    lowest value it has reached so far in the episode (its value at reset included), so that
+    once formed, pulling the robots ``formation_limit`` out of shape is a breach. In S2 the
+    pins hold the shape, so a breach is mostly an S1 event; pulling against the pins shows
+    as pin forces, which the reward penalises. Truncated at the time limit (``time_limit``,
+    by default the scenario's ``duration``).
 
     ## Arguments
 
@@ -111,21 +121,33 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
     - ``action_mode``: ``"residual"`` (default), ``"direct"`` or ``"safe_residual"``.
     - ``render_mode``: ``None``, ``"rgb_array"`` (frames (height, width, 3) uint8) or
       ``"human"`` (a pygame window at ``1 / dt`` frames per second).
-    - ``render_width``, ``render_height``: frame size [px], default 640 x 480.
+    - ``render_width``, ``render_height``: frame size [px], default 640 x 480, at least
+      320 x 240 (checked when a render mode is given). ``metadata["render_fps"]`` is 1 / dt.
     - Episode keywords (:class:`~hqp_env.envs.config.EpisodeConfig`): ``start``,
-      ``action_scale``, ``n_robots`` (4), ``dt`` (0.05 s), ``time_limit``,
-      ``obstacle_slots`` (3), ``formation_limit`` (0.25 m), ``terminate_on_collision``.
+      ``action_scale`` (a pair, at most 10 times (v_max, ω_max)), ``n_robots`` (only for
+      ``"random"``, default 4; with a fixed scenario it must equal the scenario's count),
+      ``dt`` (0.05 s, at most 0.5 s), ``time_limit``, ``obstacle_slots`` (3),
+      ``formation_limit`` (0.25 m), ``terminate_on_collision``.
     - Plant keywords (:class:`~hqp_env.envs.config.PlantOptions`): ``disturbances``
       (``"scenario"`` or the ``"disturbed"`` plant preset: 0.3 s lag, wheel radii ±5 %,
-      half the traction), ``actuator_lag`` [s],
+      half the traction, no noise), ``actuator_lag`` [s],
       ``wheel_radius_ratio``, ``traction_scale``, ``position_noise`` [m], ``heading_noise``
-      [rad].
+      [rad]. A noise keyword raises the scenario's S1/S2 switch thresholds to at least
+      carry = 1.3 √(2m) σ and reform = 3 √(2m) σ (m = n(n-1)/2, σ = √(σ_p² + (l σ_θ)²);
+      :mod:`hqp_env.envs.scenario_source`), so that the noise does not make the stage
+      chatter.
+    - ``controller``: a mapping of :class:`~hqp_env.params.ControllerParams` overrides
+      (e.g. ``{"carry_threshold": 0.1, "reform_threshold": 0.3}``), merged over the
+      scenario's own and validated by it; explicit values win over the noise rule.
     - Reward keywords (:class:`~hqp_env.envs.reward.RewardWeights`): ``progress_weight``
       (1), ``heading_length`` (1 m/rad), ``formation_weight`` (1), ``pin_force_weight``
       (0.05), ``collision_penalty`` (10), ``success_bonus`` (10).
 
     Registered variants: ``hqp_env/Transport-v0``; ``hqp_env/TransportDisturbed-v0``
-    (``disturbances="disturbed"``); ``hqp_env/TransportMission-v0`` (``start="mission"``).
+    (``disturbances="disturbed"`` on the noise-free ``sim2`` by default: the lag would filter
+    ``experiment``'s localisation noise and make the HQP look better, see
+    :data:`~hqp_env.envs.registration.ENV_IDS`); ``hqp_env/TransportMission-v0``
+    (``start="mission"``).
 
     ## Version History
 
@@ -155,6 +177,7 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
         episode, plant, weights = split_options(options)
         self._core = TransportCore(scenario, action_mode, episode, plant, weights)
         self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
+        self.metadata = instance_metadata(type(self).metadata, episode.dt)
         self.render_mode = render_mode
         n, slots = self._core.n, episode.obstacle_slots
         self.observation_space = spaces.Box(
@@ -191,7 +214,8 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
         """Apply an action for one control period (see the class doc).
 
         Raises:
-            ValueError: for an action of the wrong shape or with NaN or infinite entries.
+            ValueError: for an action of the wrong shape, or with complex, NaN or infinite
+                entries.
             RuntimeError: before reset() or after the episode has ended.
         """
         outcome = self._core.step(checked_action(action, self._core.n))

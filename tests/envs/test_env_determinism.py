@@ -9,6 +9,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from hqp_env import transport_v0
 from hqp_env.envs import ENV_IDS, TransportEnv
+from hqp_env.simulation import TransportSimulation
 
 MODES = ("residual", "direct", "safe_residual")
 
@@ -29,6 +30,24 @@ def test_a_different_seed_gives_different_noise(rollout):
     first = rollout(gym.make("hqp_env/Transport-v0"), 10, seed=1, action_seed=0, scale=0.0)
     second = rollout(gym.make("hqp_env/Transport-v0"), 10, seed=2, action_seed=0, scale=0.0)
     assert not np.array_equal(first[-1][0], second[-1][0])
+
+
+def test_the_noise_comes_from_the_env_seed_not_the_scenario_seed():
+    env = TransportEnv("experiment", start="mission")
+    env.reset(seed=5)
+    scenario = env.core.simulation.scenario
+    noise = np.random.default_rng(int(np.random.default_rng(5).integers(2**63 - 1)))
+    same = TransportSimulation(scenario, dt=0.05, rng=noise)
+    own_seed = TransportSimulation(scenario, dt=0.05)  # what run_mission(scenario) uses
+    zero = np.zeros(env.action_space.shape)
+    gaps = []
+    for _ in range(30):
+        env.step(zero)
+        np.testing.assert_array_equal(
+            env.core.simulation.world.readout.poses, same.advance().readout.poses
+        )
+        gaps.append(np.abs(own_seed.advance().readout.poses - same.world.readout.poses).max())
+    assert max(gaps) > 1e-6
 
 
 def test_random_scenarios_are_redrawn_per_reset_and_reproducible(rollout, assert_same_rollouts):

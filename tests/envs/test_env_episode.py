@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hqp_env.envs import TransportEnv
+from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import mean_pin_force
 from hqp_env.scenarios import builtin_scenario
 from hqp_env.world import Box
@@ -78,14 +79,41 @@ def test_collisions_can_be_only_penalised():
     assert costs.count(1.0) > 10  # pushing against the wall, period after period
 
 
-def test_a_formation_breach_terminates_with_cost():
+def test_a_formation_breach_is_measured_from_the_lowest_error_so_far():
     env = TransportEnv("sim2", action_mode="direct", start="mission", formation_limit=0.2)
     start_error = env.reset(seed=0)[1]["formation_error"]
     infos, _, terminated, _ = run(env, np.tile([1.0, 0.0, -1.0, 0.0], 3), 200)
+    errors = np.array([start_error] + [info["formation_error"] for info in infos])
+    lowest = np.minimum.accumulate(errors)
     last = infos[-1]
     assert terminated and last["formation_breach"] and last["cost"] == 1.0
-    assert last["formation_error"] > start_error + 0.2
-    assert all(info["formation_error"] <= start_error + 0.2 for info in infos[:-1])
+    assert errors[-1] > lowest[-2] + 0.2
+    assert np.all(errors[1:-1] <= lowest[:-2] + 0.2)
+    assert not any(info["formation_breach"] for info in infos[:-1])
+
+
+def test_pulling_a_formed_team_out_of_shape_is_a_breach():
+    # Direct actions first form the team with the HQP's own commands to 3 cm, just above the
+    # 0.02 m switch to S2 (in S2 the pins would hold the shape and pulling would show as pin
+    # forces instead), then pull it apart.
+    env = TransportEnv("sim2", action_mode="direct", start="mission")
+    start_error = env.reset(seed=0)[1]["formation_error"]
+    scale = largest_speeds(env.core.simulation.params)  # the direct mode's default scale
+    formed = start_error
+    while formed > 0.03:
+        info = env.step((env.core.output.commands / scale).ravel())[-1]
+        formed = info["formation_error"]
+    assert not env.core.simulation.world.payload_mounted and not info["cost"]
+    apart = np.tile([1.0, 0.0, -1.0, 0.0], 3)  # neighbours drive forwards and backwards
+    steps = 0
+    terminated = truncated = False
+    while not (terminated or truncated) and steps < 40:
+        *_, terminated, truncated, info = env.step(apart)
+        steps += 1
+    assert terminated and info["formation_breach"] and info["cost"] == 1.0
+    assert not info["collided"] and info["stage"] == "S1"
+    assert formed + 0.25 < info["formation_error"] < start_error  # the old rule missed it
+    assert steps < 10
 
 
 def test_the_time_limit_truncates():

@@ -55,6 +55,15 @@ def test_the_metadata_names_both_modes():
         TransportEnv("sim1", render_mode="rgb")
 
 
+def test_each_env_shows_real_time_at_its_own_period():
+    slow = TransportEnv("sim1", dt=0.1)
+    team = transport_v0.parallel_env(scenario="sim1", dt=0.025)
+    assert slow.metadata["render_fps"] == pytest.approx(10.0)
+    assert team.metadata["render_fps"] == pytest.approx(40.0)
+    assert team.metadata["name"] == "transport_v0"
+    assert TransportEnv.metadata["render_fps"] == type(team).metadata["render_fps"] == 20
+
+
 def test_gymnasium_check_env_accepts_the_rendering(headless):
     with warnings.catch_warnings():
         warnings.simplefilter("error")

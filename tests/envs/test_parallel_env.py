@@ -49,3 +49,9 @@ def test_aec_env_applies_the_team_action_after_the_last_robot():
         assert env.unwrapped.core.simulation.world.readout.time == first
         env.step(np.array([1.0, 0.0], dtype=np.float32))
     assert env.unwrapped.core.simulation.world.readout.time == pytest.approx(first + 0.05)
+
+
+def test_state_before_reset_is_the_clear_error():
+    env = transport_v0.parallel_env(scenario="sim1")
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.state()
