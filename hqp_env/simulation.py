@@ -272,7 +272,7 @@ class TransportSimulation:
         # pull the robots into it exactly (what is left of ||d - d*|| at the switch).
         points = offset_points(self.world.readout.poses, self.params.offset_length)
         pose = self.navigation.formation_pose(points)
-        self.world.mount_payload(placed_shape(self.scenario.shape, pose))
+        self.world.mount_payload(placed_shape(self.scenario.shape, pose), yaw=float(pose[2]))
 
 
 def _targets(goals: np.ndarray, waypoints: Sequence[ArrayLike] | None) -> tuple[Target, ...]:

@@ -53,6 +53,9 @@ class Payload:
             points onto the holes, as a real plate does, and the formation is exact).
         offset_length: l [m], the offset of p_i ahead of the robot centre.
         spec: mass, margin and friction of the plate.
+        yaw: the plate's axes [rad]; the robots' mean heading by default. The plate is the
+            bounding box of the pin holes along these axes, ``spec.margin`` wider on every
+            side.
     """
 
     def __init__(
@@ -62,9 +65,11 @@ class Payload:
         pin_points: np.ndarray,
         offset_length: float,
         spec: PayloadSpec,
+        yaw: float | None = None,
     ) -> None:
-        headings = np.array([body.angle for body in robots])
-        yaw = math.atan2(float(np.sum(np.sin(headings))), float(np.sum(np.cos(headings))))
+        if yaw is None:
+            headings = np.array([body.angle for body in robots])
+            yaw = math.atan2(float(np.sum(np.sin(headings))), float(np.sum(np.cos(headings))))
         c, s = math.cos(yaw), math.sin(yaw)
         local = pin_points @ np.array([[c, -s], [s, c]])
         low = local.min(axis=0) - spec.margin

@@ -214,7 +214,7 @@ class World:
         """The pymunk space, for drawing. Changing it breaks the world's guarantees."""
         return self._space
 
-    def mount_payload(self, pin_points: ArrayLike | None = None) -> None:
+    def mount_payload(self, pin_points: ArrayLike | None = None, yaw: float | None = None) -> None:
         """Pin the payload to the robots (the S1 to S2 switch).
 
         The plate starts at rest (see :mod:`hqp_env.world.payload`).
@@ -225,6 +225,9 @@ class World:
                 shape placed over the formation, so that the pins pull the robots into the
                 exact shape (the plate's holes are made for it). By default the holes are
                 at the current offset points, and the formation error at mounting stays.
+            yaw: the plate's axes [rad], e.g. the formation pose's ψ when the holes are the
+                desired shape placed at that pose (the plate is then the shape's own plate);
+                the robots' mean heading by default.
 
         Raises:
             RuntimeError: if the payload is already mounted (check :attr:`payload_mounted`).
@@ -235,8 +238,15 @@ class World:
             raise RuntimeError("the payload is already mounted; check World.payload_mounted")
         points = offset_points(self._readout.poses, self._params.offset_length)
         holes = points if pin_points is None else self._checked_pin_points(pin_points, points)
+        if yaw is not None and not math.isfinite(yaw):
+            raise ValueError(f"yaw must be a finite angle in rad, got {yaw!r}")
         self._payload = Payload(
-            self._space, self._drive.bodies, holes, self._params.offset_length, self._payload_spec
+            self._space,
+            self._drive.bodies,
+            holes,
+            self._params.offset_length,
+            self._payload_spec,
+            None if yaw is None else float(yaw),
         )
         self._readout = dataclasses.replace(
             self._readout,

@@ -152,7 +152,8 @@ def test_a_logged_plate_is_the_worlds_plate():
     plate = next(s for s in simulation.world.space.shapes if s.body.mass == scenario.payload.mass)
     corners = np.array(plate.get_vertices())
     np.testing.assert_allclose(simulation.world.payload_size, np.ptp(corners, axis=0))
-    assert 2.6 <= simulation.world.payload_size.min() < 2.7  # the 2 m square + 2 x 0.3 m
+    # The plate is the 2 m square's, 0.3 m wider on every side, along the formation's axes.
+    np.testing.assert_allclose(simulation.world.payload_size, [2.6, 2.6], atol=1e-12)
     np.testing.assert_array_equal(run_mission(scenario).payload_size, simulation.world.payload_size)
 
 

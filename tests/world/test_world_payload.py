@@ -287,3 +287,26 @@ def test_bad_pin_holes_are_refused(square_poses, params, holes, match):
     with pytest.raises(ValueError, match=match):
         world.mount_payload(holes)
     assert not world.payload_mounted
+
+
+def test_a_given_yaw_sets_the_plate_axes(square_poses):
+    # Robots heading 10 degrees off the square's axes: by default the plate follows their mean
+    # heading (a larger box round the square), with yaw = 0 it is the square's own plate.
+    turned = square_poses.copy()
+    turned[:, 2] = math.radians(10.0)
+    holes = offset_points(square_poses, 0.2)  # the square's corners, unchanged
+    turned[:, :2] = holes - 0.2 * np.column_stack((np.cos(turned[:, 2]), np.sin(turned[:, 2])))
+    by_heading, by_yaw = World(turned), World(turned)
+    by_heading.mount_payload(holes)
+    by_yaw.mount_payload(holes, yaw=0.0)
+    margin = PayloadSpec().margin
+    np.testing.assert_allclose(by_yaw.payload_size, [2.0 + 2 * margin] * 2, atol=1e-12)
+    assert by_heading.payload_size.min() > 2.0 + 2 * margin + 0.1
+    assert by_yaw.readout.payload_pose[2] == 0.0
+
+
+def test_a_non_finite_yaw_is_refused(square_poses):
+    world = World(square_poses)
+    with pytest.raises(ValueError, match="yaw must be a finite angle"):
+        world.mount_payload(yaw=math.nan)
+    assert not world.payload_mounted
