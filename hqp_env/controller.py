@@ -144,6 +144,8 @@ class TransportController:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
         self._navigation_gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
+        self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
+        self._identity.setflags(write=False)
         self.solver = HQPSolver()
         self.stage = stage
 
@@ -248,12 +250,9 @@ class TransportController:
             raise ValueError("output has no stack to track in; pass an output of step()")
         if np.array_equal(reference, output.commands):
             return output
-        formation_level = output.levels[0]
-        size = 2 * self.n
-        tracking = Level(A=np.eye(size), b=reference.reshape(size))
-        if len(output.levels) > 1 and output.levels[1].C is not None:
-            tracking = Level(tracking.A, tracking.b, output.levels[1].C, output.levels[1].d)
-        return self._solved((formation_level, tracking), output.formation_error)
+        team = output.levels[1] if len(output.levels) > 1 else Level()  # S2: its team rows
+        tracking = Level(self._identity, reference.reshape(2 * self.n), team.C, team.d)
+        return self._solved((output.levels[0], tracking), output.formation_error)
 
     def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
         result = self.solver.solve(levels, *self.wheel_limits, check=False)

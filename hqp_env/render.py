@@ -176,7 +176,7 @@ class TransportRenderer:
         readout = world.readout
         points = offset_points(readout.poses, simulation.params.offset_length)
         self._trails.add(pixel_ints(viewport.to_pixels(points)))
-        edge_errors = simulation.formation.evaluate(points)[1]
+        edge_errors = simulation.formation.error(points)
         target = simulation.target
 
         surface.blit(self._background, (0, 0))
@@ -236,7 +236,7 @@ class TransportRenderer:
             stage = Stage.CARRYING if world.payload_mounted else Stage.FORMING
         name = "forming" if stage is Stage.FORMING else "carrying"
         pose = target.pose if target is not None else simulation.goals[-1]
-        error = simulation.navigation.evaluate(points, pose)[1]
+        error = simulation.navigation.error(points, pose)
         goals = simulation.goals.shape[0]
         if target is None:
             where = "every goal reached"

@@ -152,7 +152,7 @@ class TransportCore:
         self._goals_reached = 0
         self.output = simulation.control()
         points = offset_points(simulation.world.readout.poses, scenario.params.offset_length)
-        distances = simulation.formation.evaluate(points)[1]
+        distances = simulation.formation.error(points)
         start_error = math.sqrt(distances @ distances)
         self._lowest_error = start_error
         self._distance = self._target_distance(points)
@@ -247,5 +247,5 @@ class TransportCore:
         simulation = self.simulation
         target = simulation.target
         assert target is not None
-        error = simulation.navigation.evaluate(points, target.pose)[1]
+        error = simulation.navigation.error(points, target.pose)
         return navigation_distance(error, self.weights.heading_length)
