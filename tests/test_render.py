@@ -178,7 +178,7 @@ def test_reset_clears_the_trails():
     scenario = triangle()
     simulation = TransportSimulation(scenario)
     renderer = TransportRenderer(scenario)
-    for _ in range(30):
+    for _ in range(60):  # 3 s at 0.5 m/s: the trails reach out from under the bodies
         renderer.draw(simulation)
         simulation.advance(np.tile([0.5, 0.0], (3, 1)))
     with_trails = renderer.draw(simulation)

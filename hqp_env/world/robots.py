@@ -10,7 +10,7 @@ are v_l = v_f - θ̇ b / 2 and v_r = v_f + θ̇ b / 2, and each wheel pushes alo
           \qquad w \in \{l, r\},
 
 where s_w = ρ r ω_w is the rim speed the wheel model gives (:mod:`hqp_env.world.wheels`:
-saturation, lag, actual radius ρ r), s_w - v_w the longitudinal slip speed, k
+speed limiter, saturation, lag, actual radius ρ r), s_w - v_w the longitudinal slip speed, k
 :attr:`RobotSpec.slip_stiffness` and F_max the traction limit (times the robot's
 ``traction_scale``). The body gets the force (F_l + F_r) h at its centre and the yaw torque
 (F_r - F_l) b / 2: the same as the two forces at the contact points, so the largest yaw
@@ -89,6 +89,12 @@ class RobotSpec:
             saturates a wheel.
         contact_friction: Coulomb friction coefficient of the body's sides against obstacles
             and other robots (pymunk multiplies the two shapes' coefficients). *Ours*: 0.5.
+        max_acceleration: largest rate [m/s²] at which the robot's own velocity controller
+            lets its forward speed setpoint v change (:mod:`hqp_env.world.wheels`, step 1);
+            ``math.inf`` for none. Husky: 3.0 m/s² (Clearpath's ``husky_control``
+            configuration, ``linear.x.max_acceleration``).
+        max_angular_acceleration: the same for the yaw-rate setpoint ω [rad/s²]. Husky:
+            6.0 rad/s² (``angular.z.max_acceleration``).
     """
 
     length: float = 0.99
@@ -97,9 +103,15 @@ class RobotSpec:
     traction_limit: float = 270.0
     slip_stiffness: float = 460.0
     contact_friction: float = 0.5
+    max_acceleration: float = 3.0
+    max_angular_acceleration: float = 6.0
 
     def __post_init__(self) -> None:
-        check_spec_fields(self, zero_allowed=("contact_friction",))
+        check_spec_fields(
+            self,
+            zero_allowed=("contact_friction",),
+            infinite_allowed=("max_acceleration", "max_angular_acceleration"),
+        )
 
 
 def check_stiffness(spec: RobotSpec, moment: float, track_width: float, substep: float) -> None:

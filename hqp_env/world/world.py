@@ -4,8 +4,9 @@ A top view in SI units (m, kg, s, rad, N), no gravity. Every control period dt i
 a fixed number of physics substeps h = dt / substeps with a fixed number of solver iterations,
 in a single-threaded pymunk space, so the same inputs give bit-identical runs. Per period:
 
-1. the commands (v, ω) go through the wheels (:mod:`hqp_env.world.wheels`): saturation,
-   optional lag and wheel-radius error give every wheel's rim speed per substep;
+1. the commands (v, ω) go through the robots' speed limiters and the wheels
+   (:mod:`hqp_env.world.wheels`): the acceleration limits, saturation, optional lag and
+   wheel-radius error give every wheel's rim speed per substep;
 2. before each substep every robot gets its wheel force and torque from the slip between
    rim and ground, and its lateral no-slip constraint is aligned with its heading
    (:mod:`hqp_env.world.robots`), then the space steps by h;
@@ -131,10 +132,11 @@ class World:
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
         self._space.collision_slop = float(collision_slop)
         self._space_handle = handle(self._space)
+        spec = robot if robot is not None else RobotSpec()
         self._drive = WheelDrive(
             self._space,
             initial,
-            robot if robot is not None else RobotSpec(),
+            spec,
             self._params.track_width,
             resolved.traction_scale,
             self._substep,
@@ -143,7 +145,12 @@ class World:
         self._sensor = ObstacleSensor(obstacle_of_shape)
         self._contacts = ContactMonitor(self._space, self._drive.shapes, obstacle_of_shape)
         self._wheels = WheelModel(
-            self._params, resolved.actuator_lag, resolved.wheel_radius_ratio, self._substep
+            self._params,
+            resolved.actuator_lag,
+            resolved.wheel_radius_ratio,
+            self._substep,
+            spec.max_acceleration,
+            spec.max_angular_acceleration,
         )
         self._payload: Payload | None = None
         self._steps = 0

@@ -40,7 +40,7 @@ def test_the_hqp_alone_completes_sim1_and_earns_its_progress_and_bonus():
     progress = sum(info["progress"] for info in infos)
     assert progress == pytest.approx(math.hypot(5.0, 3.0), abs=0.09)
     assert max(info["formation"] for info in infos) <= 0.0
-    assert infos[-1]["goals_reached"] == 1 and infos[-1]["time"] == pytest.approx(11.9)
+    assert infos[-1]["goals_reached"] == 1 and infos[-1]["time"] == pytest.approx(12.0)
 
 
 def test_weights_scale_their_components_and_zero_drops_them():
@@ -93,26 +93,31 @@ def test_a_formation_breach_is_measured_from_the_lowest_error_so_far():
 
 
 def test_pulling_a_formed_team_out_of_shape_is_a_breach():
-    # Direct actions first form the team with the HQP's own commands to 3 cm, just above the
+    # Direct actions first bring the team with the HQP's own commands to 10 cm, above the
     # 0.02 m switch to S2 (in S2 the pins would hold the shape and pulling would show as pin
-    # forces instead), then pull it apart.
+    # forces instead), then turn the robots in place, alternately left and right: their
+    # offset points swing apart. The speed limiters first finish the forming motion (the
+    # error dips to about 4 cm), so the breach counts from the lowest error reached.
     env = TransportEnv("sim2", action_mode="direct", start="mission")
     start_error = env.reset(seed=0)[1]["formation_error"]
     scale = largest_speeds(env.core.simulation.params)  # the direct mode's default scale
-    formed = start_error
-    while formed > 0.03:
+    errors = [start_error]
+    while errors[-1] > 0.1:
         info = env.step((env.core.output.commands / scale).ravel())[-1]
-        formed = info["formation_error"]
+        errors.append(info["formation_error"])
     assert not env.core.simulation.world.payload_mounted and not info["cost"]
-    apart = np.tile([1.0, 0.0, -1.0, 0.0], 3)  # neighbours drive forwards and backwards
+    apart = np.tile([0.0, 1.0, 0.0, -1.0], 3)
     steps = 0
     terminated = truncated = False
     while not (terminated or truncated) and steps < 40:
         *_, terminated, truncated, info = env.step(apart)
+        errors.append(info["formation_error"])
         steps += 1
     assert terminated and info["formation_breach"] and info["cost"] == 1.0
     assert not info["collided"] and info["stage"] == "S1"
-    assert formed + 0.25 < info["formation_error"] < start_error  # the old rule missed it
+    lowest = min(errors[:-1])
+    assert lowest + 0.25 < errors[-1] < start_error  # the old rule (above the start) missed it
+    assert max(errors[errors.index(lowest) : -1]) <= lowest + 0.25  # the first step past it
     assert steps < 10
 
 

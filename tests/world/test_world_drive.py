@@ -9,6 +9,8 @@ import pytest
 from hqp_env.world import RobotSpec, World
 
 SPEC = RobotSpec()
+#: The drive alone: no speed limiter between the command and the wheels.
+UNLIMITED = RobotSpec(max_acceleration=math.inf, max_angular_acceleration=math.inf)
 RAMP_STEPS = 40  # ramp the speed over 2 s so that no wheel needs more than its traction
 
 
@@ -31,7 +33,7 @@ def forward_speed(readout, robot: int = 0) -> float:
 def test_lone_robot_follows_a_speed_step_with_the_linear_slip_law():
     # Below the traction limit both wheels push with k (v_cmd - v) each, so the explicit
     # substeps give v_n = v_cmd (1 - (1 - 2 k h / m)^n) after n substeps, exactly.
-    world = World([(1.0, -2.0, 0.3)])
+    world = World([(1.0, -2.0, 0.3)], robot=UNLIMITED)
     h = world.dt / world.substeps
     decay = 1.0 - 2.0 * SPEC.slip_stiffness * h / SPEC.mass
     command = 0.2  # a slip of 0.2 m/s needs 92 N per wheel, below the 135 N limit
@@ -50,7 +52,7 @@ def test_lone_robot_turns_in_place_with_the_wheel_force_difference():
     # Turning in place, the wheels' forces are ±k (b ω_cmd - b ω) / 2, the torque k b²/2
     # (ω_cmd - ω) about the centre: the yaw rate follows the same discrete law with
     # rate k b² h / (2 I).
-    world = World([(0.0, 0.0, -1.0)])
+    world = World([(0.0, 0.0, -1.0)], robot=UNLIMITED)
     h, b = world.dt / world.substeps, world.params.track_width
     inertia = pymunk.moment_for_box(SPEC.mass, (SPEC.length, SPEC.width))
     decay = 1.0 - SPEC.slip_stiffness * b**2 * h / (2.0 * inertia)
@@ -67,7 +69,7 @@ def test_wheel_force_saturates_at_half_the_traction_limit_per_wheel():
     # A 0.9 m/s step asks for 414 N per wheel; each gives 135 N until the slip drops below
     # 135 / 460 = 0.293 m/s, so the speed grows by 270 N / 46 kg · h per substep up to
     # 0.607 m/s (0.103 s), then settles exponentially.
-    world = World([(0.0, 0.0, 0.0)])
+    world = World([(0.0, 0.0, 0.0)], robot=UNLIMITED)
     h = world.dt / world.substeps
     world.step([(0.9, 0.0)])
     readout = world.step([(0.9, 0.0)])

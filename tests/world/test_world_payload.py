@@ -8,7 +8,7 @@ import pytest
 from hqp_env import Stage, TransportController
 from hqp_env.kinematics import offset_jacobian_blocks, offset_points
 from hqp_env.tasks import FormationTask
-from hqp_env.world import Disturbances, PayloadSpec, World
+from hqp_env.world import Disturbances, PayloadSpec, RobotSpec, World
 
 
 def test_readout_has_no_payload_before_mounting(square_poses):
@@ -237,11 +237,13 @@ def test_hqp_controller_keeps_pin_forces_small_unlike_independent_robots(params)
     assert controller.stage is Stage.CARRYING
     points = offset_points(hqp.readout.poses, params.offset_length)
     np.testing.assert_allclose(points.mean(axis=0), goal[:2], atol=2e-3)
-    # The first command is a speed step from rest: every wheel pushes at its limit and the
-    # whole team accelerates at 4 · 270 N / (4 · 46 kg + 20 kg); each pin then carries a
-    # quarter of the plate's inertia, whatever the controller.
-    acceleration = 4 * 270.0 / (4 * 46.0 + 20.0)
-    np.testing.assert_allclose(hqp_forces[0], 20.0 * acceleration / 4, rtol=0.01)
+    # The first command is a speed step from rest. The robots' speed limiters ramp the
+    # setpoints at 3 m/s², which the team follows with its drive's lag: each pin carries a
+    # quarter of the plate's inertia, at most 20 kg · 3 m/s² / 4 = 15 N, whatever the
+    # controller.
+    print(f"HQP: pin forces over the first 0.5 s {hqp_forces[:10].max(axis=1).round(2)} N")
+    start_up = 20.0 * RobotSpec().max_acceleration / 4
+    assert 0.5 * start_up < hqp_forces[:10].max() <= start_up * 1.05
     assert hqp_forces.max() < 30.0
     assert after_start.max() < 25.0
     assert naive_forces.max() > 250.0

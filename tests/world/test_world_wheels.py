@@ -3,16 +3,19 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
 from hqp_env.params import ControllerParams
-from hqp_env.world import Disturbances, World
+from hqp_env.world import Disturbances, RobotSpec, World
 from hqp_env.world.wheels import WheelModel
 
 PARAMS = ControllerParams()
 R, B = PARAMS.wheel_radius, PARAMS.track_width
+#: The wheels alone: no speed limiter between the command and the wheels.
+UNLIMITED = RobotSpec(max_acceleration=math.inf, max_angular_acceleration=math.inf)
 
 
 def run(world: World, command, steps: int):
@@ -88,8 +91,8 @@ def test_wheel_radius_error_makes_the_robot_travel_further():
 
 def test_actuator_lag_follows_the_first_order_response():
     tau, speed, steps = 0.2, 0.02, 20
-    lagged = World([(0.0, 0.0, 0.0)], disturbances=Disturbances(actuator_lag=tau))
-    prompt = World([(0.0, 0.0, 0.0)])
+    lagged = World([(0.0, 0.0, 0.0)], robot=UNLIMITED, disturbances=Disturbances(actuator_lag=tau))
+    prompt = World([(0.0, 0.0, 0.0)], robot=UNLIMITED)
     target = speed / R
     for k in range(1, steps + 1):
         readout = lagged.step([(speed, 0.0)])
@@ -105,9 +108,115 @@ def test_actuator_lag_follows_the_first_order_response():
 
 def test_traction_scale_limits_the_acceleration():
     command = [(0.9, 0.0)]
-    full = World([(0.0, 0.0, 0.0)]).step(command)
-    slippery = World([(0.0, 0.0, 0.0)], disturbances=Disturbances(traction_scale=0.5)).step(command)
+    full = World([(0.0, 0.0, 0.0)], robot=UNLIMITED).step(command)
+    slippery = World(
+        [(0.0, 0.0, 0.0)], robot=UNLIMITED, disturbances=Disturbances(traction_scale=0.5)
+    ).step(command)
     # From rest, each wheel pushes with half the (scaled) traction limit for the whole period:
     # the slip stays above (limit / 2) / k, 0.29 m/s (0.15 m/s slippery).
     np.testing.assert_allclose(full.velocities[0, 0], 270.0 * 0.05 / 46.0, rtol=1e-9)
     np.testing.assert_allclose(slippery.velocities[0, 0], 0.5 * 270.0 * 0.05 / 46.0, rtol=1e-9)
+
+
+# --- The speed limiter: setpoints ramp at the robot's acceleration limits ---
+
+
+def test_speed_step_from_rest_ramps_at_the_acceleration_limit():
+    spec = RobotSpec()
+    world = World([(0.0, 0.0, 0.0)], robot=spec)
+    per_period = spec.max_acceleration * world.dt  # 0.15 m/s per 0.05 s period
+    previous = 0.0
+    for k in range(1, 11):
+        readout = world.step([(0.9, 0.0)])
+        setpoint = min(0.9, k * per_period)
+        np.testing.assert_allclose(readout.wheel_speeds_achieved, [[setpoint / R] * 2], rtol=1e-12)
+        np.testing.assert_allclose(readout.wheel_speeds_commanded, [[0.9 / R] * 2])
+        speed = readout.velocities[0, 0]
+        # The body follows the setpoint with its drive's lag: never faster than the ramp.
+        assert speed - previous <= per_period * (1 + 1e-12)
+        previous = speed
+
+
+def test_yaw_rate_step_ramps_at_the_angular_acceleration_limit():
+    spec = RobotSpec()
+    world = World([(0.0, 0.0, 0.0)], robot=spec)
+    per_period = spec.max_angular_acceleration * world.dt  # 0.3 rad/s per period
+    for k in range(1, 6):
+        readout = world.step([(0.0, 1.0)])
+        omega = min(1.0, k * per_period)
+        expected = wheel_speeds(np.array([(0.0, omega)]), R, B)
+        np.testing.assert_allclose(readout.wheel_speeds_achieved, expected, rtol=1e-12)
+
+
+def test_limiter_clamps_speed_and_yaw_rate_each_on_its_own():
+    # One substep h = 5 ms allows 0.015 m/s and 0.03 rad/s: the yaw-rate change is within
+    # reach at once, the speed change ramps.
+    model = WheelModel(PARAMS, np.zeros(1), np.ones(1), 0.005, 3.0, 6.0)
+    plan = model.plan(np.array([(0.05, 0.02)]), 10)
+    setpoints = unicycle_from_wheel_speeds(plan.rim_speeds[:, 0] / R, R, B)
+    np.testing.assert_allclose(setpoints[:, 0], np.minimum(0.015 * np.arange(1, 11), 0.05))
+    np.testing.assert_allclose(setpoints[:, 1], 0.02, rtol=1e-12)
+
+
+def test_commands_within_one_substep_pass_through_bit_for_bit():
+    model = WheelModel(PARAMS, np.zeros(2), np.ones(2), 0.005, 3.0, 6.0)
+    model.setpoints = np.array([(0.3, 0.1), (-0.2, 0.0)])
+    commands = model.setpoints + np.array([(0.0149, -0.0299), (-0.01, 0.03)])
+    plan = model.plan(commands, 10)
+    assert plan.rim_speeds.shape == (1, 2, 2)  # constant over the period
+    assert np.array_equal(model.setpoints, commands)
+    # A ramp that ends inside the period ends on the command exactly, too.
+    far = commands + np.array([(0.1, 0.0), (0.0, -0.2)])
+    plan = model.plan(far, 10)
+    assert plan.rim_speeds.shape == (10, 2, 2)
+    assert np.array_equal(model.setpoints, far)
+
+
+def reference_wheels(commands, tau: float, h: float, substeps: int):
+    """Rim speeds per substep and end wheel speeds of one robot, substep by substep.
+
+    The limiter moves the setpoint q by at most (3 h, 6 h) per substep, the wheels saturate,
+    and the lag ω(t) = u + (ω_k - u) e^{-t/τ} runs on the input u held over each substep.
+    """
+    decay, step = math.exp(-h / tau), np.array([3.0 * h, 6.0 * h])
+    setpoint, speed, periods = np.zeros(2), np.zeros(2), []
+    for command in commands:
+        means = []
+        for _ in range(substeps):
+            setpoint = setpoint + np.clip(np.asarray(command) - setpoint, -step, step)
+            u = np.clip(wheel_speeds(setpoint[np.newaxis], R, B)[0], -6.0, 6.0)
+            means.append(R * (u + (speed - u) * tau / h * (1.0 - decay)))
+            speed = u + (speed - u) * decay
+        periods.append((np.array(means), speed))
+    return periods
+
+
+@settings(max_examples=30, deadline=None)
+@given(v=st.floats(-1.0, 1.0), omega=st.floats(-3.0, 3.0), tau=st.sampled_from([0.02, 0.3]))
+def test_lag_under_a_ramping_setpoint_matches_the_substep_recursion(v, omega, tau):
+    h, substeps = 0.005, 10
+    commands = [(v, omega), (-v, 0.5 * omega), (v, omega), (v, omega)]
+    model = WheelModel(PARAMS, np.array([tau]), np.array([1.0]), h, 3.0, 6.0)
+    for command, (means, speed) in zip(
+        commands, reference_wheels(commands, tau, h, substeps), strict=True
+    ):
+        plan = model.plan(np.array([command]), substeps)
+        np.testing.assert_allclose(plan.rim_speeds[:, 0], means, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(model.speeds[0], speed, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        (
+            {"max_acceleration": 0.0},
+            r"RobotSpec.max_acceleration must be finite or math.inf and > 0",
+        ),
+        ({"max_angular_acceleration": -6.0}, "max_angular_acceleration must be finite or math.inf"),
+        ({"max_acceleration": math.nan}, "max_acceleration must be finite or math.inf"),
+        ({"max_acceleration": -math.inf}, "max_acceleration must be finite or math.inf"),
+    ],
+)
+def test_bad_acceleration_limits_are_refused(changes, message):
+    with pytest.raises(ValueError, match=message):
+        RobotSpec(**changes)
