@@ -1,18 +1,20 @@
 r"""From commanded (v, ω) to the speeds the wheels really turn at (method.md section 5).
 
-For each robot and control period, with r the assumed wheel radius and b the full track
-(:class:`~hqp_env.params.ControllerParams`):
+For each robot and control period of length T, with r the assumed wheel radius and b the
+full track (:class:`~hqp_env.params.ControllerParams`):
 
-1. speed limiter (the robot's own velocity controller; Husky: 3 m/s² and 6 rad/s²,
-   :class:`~hqp_env.world.robots.RobotSpec`): the setpoint q = (v, ω) moves towards the
-   command by at most (a_max h, α_max h) per physics substep of length h, so over the k-th
-   substep of a period it is q_0 + clamp(q_cmd - q_0, ±k (a_max h, α_max h)), elementwise;
+1. speed limiter (the robot's own velocity controller, run once a period; Husky: 3 m/s² and
+   6 rad/s², :class:`~hqp_env.world.robots.RobotSpec`): the setpoint q = (v, ω) moves
+   towards the command by at most (a_max T, α_max T), elementwise,
+   q ← q + clamp(q_cmd - q, ±(a_max T, α_max T)); a command within reach is taken exactly.
+   The drive follows each such step with its own lag (0.05 s alone,
+   :mod:`hqp_env.world.robots`), so the body's acceleration stays near the limits;
 2. wheel speeds of the setpoint ω_w = (ω_l, ω_r) = ((v - b ω / 2) / r, (v + b ω / 2) / r);
 3. saturation: each wheel is clipped on its own to [ω_min, ω_max], as a motor driver does
    (this can change the curvature of the path, not only the speed);
-4. first-order actuator lag τ (a disturbance, 0 = none): with u_k the saturated speed of
-   substep k, held over it, the wheel speeds follow ω(t) = u_k + (ω(t_k) - u_k) e^{-(t - t_k)/τ}
-   exactly; each substep uses the wheels' mean speed over it;
+4. first-order actuator lag τ (a disturbance, 0 = none): the wheel speeds follow
+   ω(t) = ω_sat + (ω(t_0) - ω_sat) e^{-(t - t_0)/τ} exactly; each physics substep of
+   length h uses the wheels' mean speed over that substep;
 5. wheel-radius error (a disturbance): the wheels' rims move at s = ρ r ω over the ground
    if they do not slip, with ρ r the actual radius; the controller assumes r.
 
@@ -43,8 +45,8 @@ class WheelPlan(NamedTuple):
             the saturation, (n, 2).
         rim_speeds: rim speeds (s_l, s_r) = ρ r ω̄ [m/s] per substep, with ω̄ the wheels' mean
             speed over the substep and ρ r their actual radius, shape (substeps, n, 2); a
-            single row (1, n, 2) when they are constant over the period: no robot has a lag
-            and every setpoint reaches its command within the first substep.
+            single row (1, n, 2) when no robot has a lag, since they are then constant over
+            the period.
     """
 
     commanded: np.ndarray
@@ -73,25 +75,26 @@ class WheelModel:
         max_acceleration: float = math.inf,
         max_angular_acceleration: float = math.inf,
     ) -> None:
-        n = actuator_lag.shape[0]
         self._params = params
+        self._substep = substep
+        self._rate_limits = np.array([max_acceleration, max_angular_acceleration])
+        self._limited = bool(np.isfinite(self._rate_limits).any())
+        # (substeps, (a_max T, α_max T) in every row): full-shaped, as broadcasting costs.
+        self._period_steps: tuple[int, np.ndarray] | None = None
         self._radius = params.wheel_radius * wheel_radius_ratio[:, np.newaxis]
         # (v, ω) @ this = (ω_l, ω_r), as kinematics.wheel_speeds.
         self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width).T
-        self._setpoint_step = np.array([max_acceleration, max_angular_acceleration]) * substep
-        self._limited = bool(np.isfinite(self._setpoint_step).any())
         lagged = actuator_lag > 0
         self._lagged = bool(np.any(lagged))
         decay = np.zeros_like(actuator_lag)
         decay[lagged] = np.exp(-substep / actuator_lag[lagged])
         mean_gain = np.zeros_like(actuator_lag)
         mean_gain[lagged] = actuator_lag[lagged] / substep * (1.0 - decay[lagged])
-        self._decay = decay
+        self._decay = decay[:, np.newaxis]
         self._mean_gain = mean_gain[:, np.newaxis]
-        self._lag_weights: tuple[np.ndarray, np.ndarray] | None = None
-        self.setpoints = np.zeros((n, 2))
-        """The limiter's setpoints (v, ω) [m/s, rad/s] at the end of the last period, (n, 2)."""
-        self.speeds = np.zeros((n, 2))
+        self.setpoints = np.zeros((actuator_lag.shape[0], 2))
+        """The limiter's setpoints (v, ω) [m/s, rad/s] of the last period, (n, 2)."""
+        self.speeds = np.zeros((actuator_lag.shape[0], 2))
         """Achieved wheel speeds (ω_l, ω_r) [rad/s] at the end of the last period, (n, 2)."""
 
     @property
@@ -108,57 +111,34 @@ class WheelModel:
 
         Returns:
             The commanded wheel speeds and the rim speeds per substep; :attr:`setpoints` and
-            :attr:`speeds` become those at the end of the period.
+            :attr:`speeds` become those of the period (the speeds at its end).
         """
         p = self._params
-        setpoints = self._limit(commands, substeps)
+        commanded = commands @ self._to_wheels
+        wheels = self._limit(commands, substeps) @ self._to_wheels if self._limited else commanded
         # The same as np.clip, at half its cost on these small arrays.
-        saturated = np.minimum(
-            np.maximum(setpoints @ self._to_wheels, p.wheel_speed_min), p.wheel_speed_max
-        )
+        saturated = np.minimum(np.maximum(wheels, p.wheel_speed_min), p.wheel_speed_max)
         if self._lagged:
-            means = self._lag(np.broadcast_to(saturated, (substeps, *self.speeds.shape)))
+            powers = self._decay[np.newaxis] ** np.arange(substeps + 1)[:, np.newaxis, np.newaxis]
+            gap = self.speeds - saturated
+            means = saturated + gap * powers[:-1] * self._mean_gain
+            self.speeds = saturated + gap * powers[-1]
         else:
-            means = saturated
-            self.speeds = saturated[-1]
-        return WheelPlan(commands @ self._to_wheels, means * self._radius)
+            means = saturated[np.newaxis]
+            self.speeds = saturated
+        return WheelPlan(commanded, means * self._radius)
 
     def _limit(self, commands: np.ndarray, substeps: int) -> np.ndarray:
-        """The limiter's setpoints (v, ω) per substep, (substeps, n, 2), or (1, n, 2)."""
+        """Move :attr:`setpoints` towards ``commands`` by one period's limited step."""
+        if self._period_steps is None or self._period_steps[0] != substeps:
+            step = self._rate_limits * (substeps * self._substep)
+            self._period_steps = (substeps, np.tile(step, (self.setpoints.shape[0], 1)))
+        reach = self._period_steps[1]
         change = commands - self.setpoints
-        if not self._limited or np.all(np.abs(change) <= self._setpoint_step):
+        within = np.abs(change) <= reach
+        if within.all():
             self.setpoints = commands
-            return commands[np.newaxis]
-        reach = self._setpoint_step * np.arange(1.0, substeps + 1.0)[:, np.newaxis, np.newaxis]
-        # Where the command is within reach the setpoint is the command itself, bit for bit.
-        steps = np.where(
-            np.abs(change) <= reach, commands, self.setpoints + np.copysign(reach, change)
-        )
-        self.setpoints = steps[-1]
-        return steps
-
-    def _lag(self, inputs: np.ndarray) -> np.ndarray:
-        r"""Mean wheel speeds per substep under the lag, for inputs u_k held over substep k.
-
-        With d = e^{-h/τ} per robot, the speed at the end of substep k is
-        ω_k = d^k ω_0 + (1 - d) Σ_{j<k} d^{k-1-j} u_j, and the mean over substep k is
-        u_k + (ω_k - u_k) τ (1 - d) / h. Sets :attr:`speeds` to ω at the period's end.
-
-        Args:
-            inputs: u_k, saturated wheel speeds [rad/s], (substeps, n, 2).
-        """
-        substeps = inputs.shape[0]
-        if self._lag_weights is None or self._lag_weights[1].shape[1] != substeps:
-            self._lag_weights = self._lag_response(substeps)
-        powers, weights = self._lag_weights
-        ends = powers * self.speeds + np.einsum("kji,jic->kic", weights, inputs)
-        self.speeds = ends[-1]
-        return inputs + (ends[:-1] - inputs) * self._mean_gain
-
-    def _lag_response(self, substeps: int) -> tuple[np.ndarray, np.ndarray]:
-        """d^k, (substeps + 1, n, 1), and (1 - d) d^{k-1-j} for j < k else 0, (k, j, n)."""
-        decay = self._decay
-        k = np.arange(substeps + 1.0)[:, np.newaxis, np.newaxis]
-        exponent = k - 1.0 - np.arange(float(substeps))[np.newaxis, :, np.newaxis]
-        weights = np.where(exponent >= 0, (1.0 - decay) * decay ** np.maximum(exponent, 0), 0.0)
-        return decay[:, np.newaxis] ** k, weights
+        else:
+            # Where the command is within reach the setpoint is the command itself, bit for bit.
+            self.setpoints = np.where(within, commands, self.setpoints + np.copysign(reach, change))
+        return self.setpoints

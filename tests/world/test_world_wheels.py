@@ -149,42 +149,42 @@ def test_yaw_rate_step_ramps_at_the_angular_acceleration_limit():
 
 
 def test_limiter_clamps_speed_and_yaw_rate_each_on_its_own():
-    # One substep h = 5 ms allows 0.015 m/s and 0.03 rad/s: the yaw-rate change is within
-    # reach at once, the speed change ramps.
+    # A period of 10 substeps of 5 ms allows 0.15 m/s and 0.3 rad/s: the yaw-rate change is
+    # within reach at once, the speed change takes four periods.
     model = WheelModel(PARAMS, np.zeros(1), np.ones(1), 0.005, 3.0, 6.0)
-    plan = model.plan(np.array([(0.05, 0.02)]), 10)
-    setpoints = unicycle_from_wheel_speeds(plan.rim_speeds[:, 0] / R, R, B)
-    np.testing.assert_allclose(setpoints[:, 0], np.minimum(0.015 * np.arange(1, 11), 0.05))
-    np.testing.assert_allclose(setpoints[:, 1], 0.02, rtol=1e-12)
+    for k in range(1, 6):
+        model.plan(np.array([(0.5, 0.2)]), 10)
+        np.testing.assert_allclose(model.setpoints, [(min(0.5, 0.15 * k), 0.2)], rtol=1e-12)
 
 
-def test_commands_within_one_substep_pass_through_bit_for_bit():
+def test_commands_within_reach_pass_through_bit_for_bit():
     model = WheelModel(PARAMS, np.zeros(2), np.ones(2), 0.005, 3.0, 6.0)
     model.setpoints = np.array([(0.3, 0.1), (-0.2, 0.0)])
-    commands = model.setpoints + np.array([(0.0149, -0.0299), (-0.01, 0.03)])
-    plan = model.plan(commands, 10)
-    assert plan.rim_speeds.shape == (1, 2, 2)  # constant over the period
+    commands = model.setpoints + np.array([(0.149, -0.299), (-0.1, 0.3)])
+    model.plan(commands, 10)
     assert np.array_equal(model.setpoints, commands)
-    # A ramp that ends inside the period ends on the command exactly, too.
-    far = commands + np.array([(0.1, 0.0), (0.0, -0.2)])
-    plan = model.plan(far, 10)
-    assert plan.rim_speeds.shape == (10, 2, 2)
+    # A ramp ends on the command exactly, too.
+    far = commands + np.array([(0.2, 0.0), (0.0, -0.5)])
+    model.plan(far, 10)
+    assert not np.array_equal(model.setpoints, far)
+    model.plan(far, 10)
     assert np.array_equal(model.setpoints, far)
 
 
 def reference_wheels(commands, tau: float, h: float, substeps: int):
     """Rim speeds per substep and end wheel speeds of one robot, substep by substep.
 
-    The limiter moves the setpoint q by at most (3 h, 6 h) per substep, the wheels saturate,
-    and the lag ω(t) = u + (ω_k - u) e^{-t/τ} runs on the input u held over each substep.
+    Each period the limiter moves the setpoint q by at most (3, 6) T with T = substeps h, the
+    wheels saturate, and the lag ω(t) = u + (ω_k - u) e^{-t/τ} runs on the input u held over
+    each substep.
     """
-    decay, step = math.exp(-h / tau), np.array([3.0 * h, 6.0 * h])
+    decay, step = math.exp(-h / tau), np.array([3.0, 6.0]) * substeps * h
     setpoint, speed, periods = np.zeros(2), np.zeros(2), []
     for command in commands:
+        setpoint = setpoint + np.clip(np.asarray(command) - setpoint, -step, step)
+        u = np.clip(wheel_speeds(setpoint[np.newaxis], R, B)[0], -6.0, 6.0)
         means = []
         for _ in range(substeps):
-            setpoint = setpoint + np.clip(np.asarray(command) - setpoint, -step, step)
-            u = np.clip(wheel_speeds(setpoint[np.newaxis], R, B)[0], -6.0, 6.0)
             means.append(R * (u + (speed - u) * tau / h * (1.0 - decay)))
             speed = u + (speed - u) * decay
         periods.append((np.array(means), speed))
@@ -193,7 +193,7 @@ def reference_wheels(commands, tau: float, h: float, substeps: int):
 
 @settings(max_examples=30, deadline=None)
 @given(v=st.floats(-1.0, 1.0), omega=st.floats(-3.0, 3.0), tau=st.sampled_from([0.02, 0.3]))
-def test_lag_under_a_ramping_setpoint_matches_the_substep_recursion(v, omega, tau):
+def test_limiter_and_lag_match_the_substep_recursion(v, omega, tau):
     h, substeps = 0.005, 10
     commands = [(v, omega), (-v, 0.5 * omega), (v, omega), (v, omega)]
     model = WheelModel(PARAMS, np.array([tau]), np.array([1.0]), h, 3.0, 6.0)
