@@ -115,7 +115,8 @@ class WheelModel:
         """
         p = self._params
         commanded = commands @ self._to_wheels
-        wheels = self._limit(commands, substeps) @ self._to_wheels if self._limited else commanded
+        limited = self._limited and self._limit(commands, substeps)
+        wheels = self.setpoints @ self._to_wheels if limited else commanded
         # The same as np.clip, at half its cost on these small arrays.
         saturated = np.minimum(np.maximum(wheels, p.wheel_speed_min), p.wheel_speed_max)
         if self._lagged:
@@ -128,8 +129,12 @@ class WheelModel:
             self.speeds = saturated
         return WheelPlan(commanded, means * self._radius)
 
-    def _limit(self, commands: np.ndarray, substeps: int) -> np.ndarray:
-        """Move :attr:`setpoints` towards ``commands`` by one period's limited step."""
+    def _limit(self, commands: np.ndarray, substeps: int) -> bool:
+        """Move :attr:`setpoints` towards ``commands`` by one period's limited step.
+
+        Returns:
+            Whether a setpoint fell short of its command (else they are equal, bit for bit).
+        """
         if self._period_steps is None or self._period_steps[0] != substeps:
             step = self._rate_limits * (substeps * self._substep)
             self._period_steps = (substeps, np.tile(step, (self.setpoints.shape[0], 1)))
@@ -137,8 +142,8 @@ class WheelModel:
         change = commands - self.setpoints
         within = np.abs(change) <= reach
         if within.all():
-            self.setpoints = commands
-        else:
-            # Where the command is within reach the setpoint is the command itself, bit for bit.
-            self.setpoints = np.where(within, commands, self.setpoints + np.copysign(reach, change))
-        return self.setpoints
+            self.setpoints = commands.copy()
+            return False
+        # Where the command is within reach the setpoint is the command itself, bit for bit.
+        self.setpoints = np.where(within, commands, self.setpoints + np.copysign(reach, change))
+        return True
