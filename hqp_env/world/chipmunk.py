@@ -5,14 +5,17 @@ which the C call ``cpBodyGetVelocity`` is 0.25 µs, ``body.force = f`` 0.35 µs 
 0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. Before each of the 10 substeps of a
 control period the world reads three values of every robot and writes three
 (:mod:`hqp_env.world.robots`), then reads every body for the readout and queries the
-obstacles for sensing: through the properties that overhead was half of a world step. The
-names below are the very C functions the properties call, so the results are bit-identical;
-they take the C handles of the space, bodies, shapes and constraints (:func:`handle`).
+obstacles for sensing: through the properties that overhead was half of a world step, and
+one C call per value still cost 0.15 µs each. The names below are the very C functions the
+properties call, so the results are bit-identical; they take the C handles of the space,
+bodies, shapes and constraints (:func:`handle`). :class:`BodyBatch` reads or writes the
+fields of every body of a space in one call, through the C iterators of ``pymunk.batch``,
+which call the same getters and setters.
 
-The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``)
-and the cffi library are pymunk internals, stable since pymunk 6;
-tests/world/test_world_chipmunk.py checks every function here against pymunk's public API, so
-an upgrade that changes them fails there first.
+The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
+the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
+since pymunk 6, the iterators since 7.4); tests/world/test_world_chipmunk.py checks every
+function here against pymunk's public API, so an upgrade that changes them fails there first.
 """
 
 from __future__ import annotations
@@ -21,36 +24,23 @@ from typing import Any
 
 import pymunk
 from pymunk._chipmunk_cffi import ffi, lib
+from pymunk.batch import BodyFields, get_body_layout
 
 __all__ = [
+    "BodyBatch",
     "body_angle",
-    "body_angular_velocity",
     "body_position",
-    "body_velocity",
     "constraint_impulse",
     "handle",
     "new_point_query_info",
-    "set_body_angle",
-    "set_body_force",
-    "set_body_torque",
     "shape_point_query",
     "space_step",
 ]
 
 #: ``body_angle(h) -> float`` [rad], as ``Body.angle``.
 body_angle = lib.cpBodyGetAngle
-#: ``body_angular_velocity(h) -> float`` [rad/s], as ``Body.angular_velocity``.
-body_angular_velocity = lib.cpBodyGetAngularVelocity
 #: ``body_position(h) -> cpVect`` (fields x, y) [m], as ``Body.position``.
 body_position = lib.cpBodyGetPosition
-#: ``body_velocity(h) -> cpVect`` (fields x, y) [m/s], as ``Body.velocity``.
-body_velocity = lib.cpBodyGetVelocity
-#: ``set_body_angle(h, angle)`` [rad], as ``Body.angle = angle``.
-set_body_angle = lib.cpBodySetAngle
-#: ``set_body_force(h, (fx, fy))`` [N], as ``Body.force = (fx, fy)``.
-set_body_force = lib.cpBodySetForce
-#: ``set_body_torque(h, torque)`` [N m], as ``Body.torque = torque``.
-set_body_torque = lib.cpBodySetTorque
 #: ``constraint_impulse(h) -> float`` [N s], as ``Constraint.impulse``.
 constraint_impulse = lib.cpConstraintGetImpulse
 #: ``shape_point_query(h, (x, y), info) -> distance`` [m], as ``Shape.point_query``: fills
@@ -62,6 +52,11 @@ shape_point_query = lib.cpShapePointQuery
 #: during the step): valid for a space whose bodies have a mass and whose callbacks do not
 #: change it, as the world's.
 space_step = lib.cpSpaceStep
+
+_each_body = lib.cpSpaceEachBody
+_get_fields = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
+_set_fields = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+_FLOAT_BYTES = ffi.sizeof("cpFloat")
 
 
 def handle(item: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint) -> Any:
@@ -82,3 +77,97 @@ def handle(item: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint) 
 def new_point_query_info() -> Any:
     """A ``cpPointQueryInfo`` for :func:`shape_point_query` to fill (reusable)."""
     return ffi.new("cpPointQueryInfo *")
+
+
+class BodyBatch:
+    """Fields of every body of a space, read, and optionally written back, in one C call each.
+
+    :meth:`read` fills one record of floats per body, in the space's iteration order (the
+    order the bodies were added while none is removed, the space's static body included once
+    ``Space.static_body`` has been asked for), with the fields ``read`` selects, packed as
+    ``pymunk.batch.get_body_layout`` says: e.g. ANGLE | VELOCITY | ANGULAR_VELOCITY gives
+    (θ, ẋ, ẏ, θ̇) per body. :meth:`write` then sets the fields ``write`` selects, packed the
+    same way in records of the same length, from the edited records: e.g. ANGLE | FORCE |
+    TORQUE as (θ, f_x, f_y, τ), every body's in the space, so a body meant to stay as it is
+    needs its own values in its record (setting a body's angle to its own value, or a
+    force to the zero Chipmunk leaves after every step, changes nothing).
+
+    These are ``pymunk.batch``'s C iterators, which call ``cpBodyGetAngle``,
+    ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
+    1.9 µs around this 0.55 µs call for 9 bodies, in its own Python.
+
+    Args:
+        space: the space whose bodies to read and write (they may change between reads).
+        read: the fields :meth:`read` fills (not ``BODY_ID``).
+        write: the fields :meth:`write` sets, ``None`` for a read-only batch.
+
+    Raises:
+        ValueError: if the write fields' records are not as long as the read fields'.
+    """
+
+    def __init__(
+        self, space: pymunk.Space, read: BodyFields, write: BodyFields | None = None
+    ) -> None:
+        self.stride = get_body_layout(read).float_stride
+        """Floats per body record."""
+        if write is not None and get_body_layout(write).float_stride != self.stride:
+            raise ValueError(f"{write} and {read} records must have the same length")
+        self._space = space
+        self._handle = handle(space)
+        self._floats = ffi.gc(lib.pmFloatArrayNew(0), lib.pmFloatArrayFree)
+        self._ids = ffi.gc(lib.pmIntArrayNew(0), lib.pmIntArrayFree)
+        self._get = self._iteration(read)
+        self._set = None if write is None else self._iteration(write)
+        self._view = memoryview(b"").cast("d")
+        self._shape = (0, 0)
+
+    def _iteration(self, fields: BodyFields) -> Any:
+        data = ffi.new("pmBatchedData *")
+        data.fields = fields.value
+        data.floatArray = self._floats
+        data.intArray = self._ids
+        return data
+
+    def read(self) -> memoryview:
+        """Every body's record, as a writable view of doubles valid until the next read.
+
+        The view's length is the number of bodies times :attr:`stride`; the record of a body
+        starts at :meth:`offset`.
+        """
+        floats = self._floats
+        floats.num = 0
+        _each_body(self._handle, _get_fields, self._get)
+        # The iterator appends and reallocates the array as it grows, which changes its
+        # capacity: a new view only then, or when the number of bodies changes.
+        if (floats.num, floats.max) != self._shape:
+            self._shape = (floats.num, floats.max)
+            self._view = memoryview(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES)).cast("d")
+        return self._view
+
+    def write(self) -> None:
+        """Set every body's write fields from the records of the last :meth:`read`.
+
+        No body may have been added or removed since that read.
+        """
+        floats = self._floats
+        floats.num = 0  # the setter takes the records from the array's start
+        _each_body(self._handle, _set_fields, self._set)
+        floats.num = self._shape[0]
+
+    def offset(self, body: pymunk.Body) -> int:
+        """Where the body's record starts in the view :meth:`read` returns (as of now).
+
+        Raises:
+            ValueError: if the body is not in the space.
+        """
+        ids = self._ids
+        ids.num = 0
+        fetch = ffi.new("pmBatchedData *")
+        fetch.fields = BodyFields.BODY_ID.value
+        fetch.floatArray = self._floats
+        fetch.intArray = ids
+        _each_body(self._handle, _get_fields, fetch)
+        order = ffi.unpack(ids.arr, ids.num)
+        if body.id not in order:
+            raise ValueError(f"{body} is not in the space")
+        return order.index(body.id) * self.stride

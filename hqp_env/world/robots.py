@@ -50,17 +50,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
+from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import (
-    body_angle,
-    body_angular_velocity,
-    body_position,
-    body_velocity,
-    handle,
-    set_body_angle,
-    set_body_force,
-    set_body_torque,
-)
+from hqp_env.world.chipmunk import BodyBatch
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -68,6 +60,17 @@ __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check
 
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
+
+#: A body's record before a substep, read then written in place: (θ, ẋ, ẏ, θ̇), then
+#: (θ, f_x, f_y, τ) (pymunk.batch's packing order).
+_SUBSTEP_FIELDS = (
+    BodyFields.ANGLE | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY,
+    BodyFields.ANGLE | BodyFields.FORCE | BodyFields.TORQUE,
+)
+#: A body's record for the state: (θ, x, y, ẋ, ẏ, θ̇).
+_STATE_FIELDS = (
+    BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
+)
 
 
 @dataclass(frozen=True)
@@ -201,33 +204,57 @@ class WheelDrive:
             self.shapes.append(shape)
             self._controls.append(control)
             self._wheel_limits.append(0.5 * spec.traction_limit * scale)
-        # C handles: the substep loop calls Chipmunk directly (hqp_env.world.chipmunk).
-        self._handles = [handle(body) for body in self.bodies]
-        self._robots = [
-            (handle(body), handle(control), limit)
-            for body, control, limit in zip(
-                self.bodies, self._controls, self._wheel_limits, strict=True
-            )
+        # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
+        # offsets of the robots' and control bodies' records follow the space's bodies.
+        self._substep_records = BodyBatch(space, *_SUBSTEP_FIELDS)
+        self._state_records = BodyBatch(space, _STATE_FIELDS)
+        self._substep_size = self._state_size = -1  # floats laid out for: none yet
+        self._slots: list[tuple[int, int, int, int, int, float]] = []
+        self._idle: list[int] = []
+        self._state_offsets: list[int] = []
+
+    def _lay_out_substep(self, size: int) -> None:
+        """Find the robots' and control bodies' records among ``size`` floats of the space's."""
+        records = self._substep_records
+        self._slots = []
+        for body, control, limit in zip(
+            self.bodies, self._controls, self._wheel_limits, strict=True
+        ):
+            at = records.offset(body)
+            self._slots.append((at, at + 1, at + 2, at + 3, records.offset(control), limit))
+        driven = {slot[0] for slot in self._slots} | {slot[4] for slot in self._slots}
+        # Any other body (the payload, the static body) gets a zero force and torque, as
+        # Chipmunk leaves them after every step.
+        self._idle = [
+            at + k for at in range(0, size, records.stride) if at not in driven for k in (1, 2, 3)
         ]
+        self._substep_size = size
 
     def push(self, rim_speeds: list[list[float]], substep: float) -> None:
         """Set every robot's wheel force and torque, and align its groove, for one substep.
 
-        Call it right before each ``space.step(substep)``.
+        Call it right before each ``space.step(substep)``. One C call reads (θ, ẋ, ẏ, θ̇) of
+        every body in the space, one writes (θ, f_x, f_y, τ) back: the robots' own angles,
+        their wheel force and torque, the control bodies' angle θ̂ with their zero velocity
+        as a zero force (a kinematic body has no use for it), zeros for the other bodies.
 
         Args:
             rim_speeds: rows (s_l, s_r) [m/s], the wheels' rim speeds ρ r ω over the substep.
             substep: the physics substep h_sub [s].
         """
+        records = self._substep_records.read()
+        if len(records) != self._substep_size:
+            self._lay_out_substep(len(records))
         k, half_track = self._stiffness, self._half_track
         cos, sin = math.cos, math.sin
-        for (body, control, limit), (left, right) in zip(self._robots, rim_speeds, strict=True):
-            rate = body_angular_velocity(body)
-            heading = body_angle(body) + rate * substep
+        for (theta_at, vx_at, vy_at, rate_at, heading_at, limit), (left, right) in zip(
+            self._slots, rim_speeds, strict=True
+        ):
+            rate = records[rate_at]
+            heading = records[theta_at] + rate * substep
             c = cos(heading)
             s = sin(heading)
-            velocity = body_velocity(body)
-            forward = velocity.x * c + velocity.y * s
+            forward = records[vx_at] * c + records[vy_at] * s
             turn = rate * half_track
             force_left = k * (left - forward + turn)
             force_right = k * (right - forward - turn)
@@ -240,9 +267,14 @@ class WheelDrive:
             elif force_right < -limit:
                 force_right = -limit
             total = force_left + force_right
-            set_body_force(body, (total * c, total * s))
-            set_body_torque(body, (force_right - force_left) * half_track)
-            set_body_angle(control, heading)
+            # The written record (θ, f_x, f_y, τ) takes the read one's (θ, ẋ, ẏ, θ̇) place.
+            records[vx_at] = total * c
+            records[vy_at] = total * s
+            records[rate_at] = (force_right - force_left) * half_track
+            records[heading_at] = heading
+        for at in self._idle:
+            records[at] = 0.0
+        self._substep_records.write()
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
@@ -250,13 +282,15 @@ class WheelDrive:
         Args:
             rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, (n, 2).
         """
+        records = self._state_records.read()
+        if len(records) != self._state_size:
+            self._state_offsets = [self._state_records.offset(body) for body in self.bodies]
+            self._state_size = len(records)
+        values = records.tolist()
         half_track = self._half_track
         rows = []
-        for body, (left, right) in zip(self._handles, rim_speeds.tolist(), strict=True):
-            position, velocity = body_position(body), body_velocity(body)
-            x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
-            theta = body_angle(body)
-            rate = body_angular_velocity(body)
+        for at, (left, right) in zip(self._state_offsets, rim_speeds.tolist(), strict=True):
+            theta, x, y, vx, vy, rate = values[at : at + 6]
             c, s = math.cos(theta), math.sin(theta)
             forward = vx * c + vy * s
             turn = rate * half_track

@@ -1,11 +1,16 @@
 """The direct Chipmunk calls of hqp_env.world.chipmunk agree exactly with pymunk's public API."""
 
 import math
+from array import array
 
 import pymunk
 import pytest
+from pymunk.batch import BodyFields
 
 from hqp_env.world import chipmunk
+
+STATE = BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
+LOADS = BodyFields.ANGLE | BodyFields.FORCE | BodyFields.TORQUE
 
 
 def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.Shape]:
@@ -27,23 +32,10 @@ def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.
 def test_body_getters_return_the_properties_values():
     _, body, _, _ = moving_pair()
     h = chipmunk.handle(body)
-    position, velocity = chipmunk.body_position(h), chipmunk.body_velocity(h)
+    position = chipmunk.body_position(h)
     assert (position.x, position.y) == tuple(body.position)
-    assert (velocity.x, velocity.y) == tuple(body.velocity)
     assert chipmunk.body_angle(h) == body.angle
-    assert chipmunk.body_angular_velocity(h) == body.angular_velocity
-    assert body.angular_velocity != 0.0 and velocity.y != 0.0
-
-
-def test_body_setters_act_as_the_properties():
-    _, body, _, _ = moving_pair()
-    h = chipmunk.handle(body)
-    chipmunk.set_body_force(h, (1.25, -3.5))
-    chipmunk.set_body_torque(h, 0.75)
-    chipmunk.set_body_angle(h, 1.5)
-    assert tuple(body.force) == (1.25, -3.5)
-    assert body.torque == 0.75
-    assert body.angle == 1.5
+    assert body.angle != 0.4 and position.y != -0.2
 
 
 def test_constraint_impulse_is_the_properties():
@@ -76,3 +68,84 @@ def test_space_step_gives_the_same_state_as_space_step():
 def test_handle_names_what_it_accepts():
     with pytest.raises(TypeError, match="pymunk Space, Body, Shape or Constraint"):
         chipmunk.handle(object())
+
+
+def body_state(body: pymunk.Body) -> tuple[float, ...]:
+    """(θ, x, y, ẋ, ẏ, θ̇, f_x, f_y, τ) of a body, through pymunk's properties."""
+    return (
+        body.angle,
+        *body.position,
+        *body.velocity,
+        body.angular_velocity,
+        *body.force,
+        body.torque,
+    )
+
+
+def all_bodies(space: pymunk.Space) -> list[pymunk.Body]:
+    return [*space.bodies, space.static_body]
+
+
+def with_kinematic(space: pymunk.Space, body: pymunk.Body) -> pymunk.Body:
+    """Add a turned kinematic body pivoted to the body; return it."""
+    kinematic = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    kinematic.position, kinematic.angle = (0.2, 0.1), 0.3
+    space.add(kinematic, pymunk.PivotJoint(kinematic, body, (0.2, 0.1)))
+    return kinematic
+
+
+def test_body_batch_reads_every_body_as_the_properties_in_its_order():
+    space, body, _, _ = moving_pair()  # two dynamic bodies and the static body (its obstacle)
+    with_kinematic(space, body)
+    batch = chipmunk.BodyBatch(space, STATE)
+    records = batch.read()
+    bodies = all_bodies(space)
+    assert batch.stride == 6 and len(records) == 6 * len(bodies) == 24
+    for body in bodies:
+        at = batch.offset(body)
+        assert tuple(records[at : at + 6]) == body_state(body)[:6]
+    assert sorted(batch.offset(body) for body in bodies) == [0, 6, 12, 18]
+
+
+def test_body_batch_follows_bodies_added_later():
+    space = pymunk.Space()
+    first = pymunk.Body(1.0, 1.0)
+    first.angle = 0.5
+    space.add(first)
+    batch = chipmunk.BodyBatch(space, BodyFields.ANGLE)
+    assert batch.read().tolist() == [0.5]
+    second = pymunk.Body(2.0, 1.0)
+    second.angle = -1.5
+    space.add(second, pymunk.Circle(space.static_body, 1.0))  # the static body joins too
+    assert sorted(batch.read().tolist()) == [-1.5, 0.0, 0.5]
+    assert batch.read()[batch.offset(second)] == -1.5
+    with pytest.raises(ValueError, match="not in the space"):
+        batch.offset(pymunk.Body(1.0, 1.0))
+
+
+def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
+    # Twin spaces, one set through the batch, the other through pymunk's properties.
+    (ours, pushed, _, _), (theirs, reference, _, _) = moving_pair(), moving_pair()
+    turned, turned_reference = with_kinematic(ours, pushed), with_kinematic(theirs, reference)
+    batch = chipmunk.BodyBatch(ours, LOADS, LOADS)
+    for step in range(5):
+        angle, force, torque = 0.05 * step, (1.5 + step, -0.5), -0.25
+        records = batch.read()  # every body's own (θ, f_x, f_y, τ), written back unchanged
+        at = batch.offset(pushed)  # except for two bodies
+        records[at : at + 4] = array("d", (angle, *force, torque))
+        records[batch.offset(turned)] = 0.1 * step
+        batch.write()
+        reference.angle, reference.force, reference.torque = angle, force, torque
+        turned_reference.angle = 0.1 * step
+        ours.step(0.01)
+        theirs.step(0.01)
+        for body, twin in zip(all_bodies(ours), all_bodies(theirs), strict=True):
+            assert body_state(body) == body_state(twin)
+            assert body.rotation_vector == twin.rotation_vector
+    assert all(body.angular_velocity != 0.0 for body in list(ours.bodies)[:2])
+
+
+def test_body_batch_writes_records_of_the_length_it_reads():
+    space, _, _, _ = moving_pair()
+    with pytest.raises(ValueError, match="same length"):
+        chipmunk.BodyBatch(space, STATE, LOADS)
