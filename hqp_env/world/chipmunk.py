@@ -119,7 +119,7 @@ class BodyBatch:
         self._get = self._iteration(read)
         self._set = None if write is None else self._iteration(write)
         self._view = memoryview(b"").cast("d")
-        self._shape = (0, 0)
+        self._num = self._max = 0  # the array's length and capacity the view is for
 
     def _iteration(self, fields: BodyFields) -> Any:
         data = ffi.new("pmBatchedData *")
@@ -139,8 +139,8 @@ class BodyBatch:
         _each_body(self._handle, _get_fields, self._get)
         # The iterator appends and reallocates the array as it grows, which changes its
         # capacity: a new view only then, or when the number of bodies changes.
-        if (floats.num, floats.max) != self._shape:
-            self._shape = (floats.num, floats.max)
+        if floats.num != self._num or floats.max != self._max:
+            self._num, self._max = floats.num, floats.max
             self._view = memoryview(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES)).cast("d")
         return self._view
 
@@ -149,10 +149,8 @@ class BodyBatch:
 
         No body may have been added or removed since that read.
         """
-        floats = self._floats
-        floats.num = 0  # the setter takes the records from the array's start
+        self._floats.num = 0  # the setter takes the records from the array's start
         _each_body(self._handle, _set_fields, self._set)
-        floats.num = self._shape[0]
 
     def offset(self, body: pymunk.Body) -> int:
         """Where the body's record starts in the view :meth:`read` returns (as of now).

@@ -52,7 +52,7 @@ import numpy as np
 import pymunk
 from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import BodyBatch
+from hqp_env.world.chipmunk import BodyBatch, handle, space_step
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -206,6 +206,7 @@ class WheelDrive:
             self._wheel_limits.append(0.5 * spec.traction_limit * scale)
         # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
         # offsets of the robots' and control bodies' records follow the space's bodies.
+        self._space_handle = handle(space)
         self._substep_records = BodyBatch(space, *_SUBSTEP_FIELDS)
         self._state_records = BodyBatch(space, _STATE_FIELDS)
         self._substep_size = self._state_size = -1  # floats laid out for: none yet
@@ -230,51 +231,56 @@ class WheelDrive:
         ]
         self._substep_size = size
 
-    def push(self, rim_speeds: list[list[float]], substep: float) -> None:
-        """Set every robot's wheel force and torque, and align its groove, for one substep.
+    def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:
+        """Run physics substeps, each with its wheels' rim speeds.
 
-        Call it right before each ``space.step(substep)``. One C call reads (θ, ẋ, ẏ, θ̇) of
-        every body in the space, one writes (θ, f_x, f_y, τ) back: the robots' own angles,
-        their wheel force and torque, the control bodies' angle θ̂ with their zero velocity
-        as a zero force (a kinematic body has no use for it), zeros for the other bodies.
+        Before each substep every robot gets its wheel force and torque and its groove is
+        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇) of every body
+        in the space, one writes (θ, f_x, f_y, τ) back: the robots' own angles and their
+        wheel force and torque, the control bodies' angle θ̂ with their zero velocity as a
+        zero force (a kinematic body has no use for it), zeros for the other bodies.
 
         Args:
-            rim_speeds: rows (s_l, s_r) [m/s], the wheels' rim speeds ρ r ω over the substep.
+            rim_speeds: per substep, rows (s_l, s_r) [m/s] per robot: the wheels' rim
+                speeds ρ r ω over the substep.
             substep: the physics substep h_sub [s].
         """
-        records = self._substep_records.read()
-        if len(records) != self._substep_size:
-            self._lay_out_substep(len(records))
-        k, half_track = self._stiffness, self._half_track
+        read, write = self._substep_records.read, self._substep_records.write
+        space, k, half_track = self._space_handle, self._stiffness, self._half_track
         cos, sin = math.cos, math.sin
-        for (theta_at, vx_at, vy_at, rate_at, heading_at, limit), (left, right) in zip(
-            self._slots, rim_speeds, strict=True
-        ):
-            rate = records[rate_at]
-            heading = records[theta_at] + rate * substep
-            c = cos(heading)
-            s = sin(heading)
-            forward = records[vx_at] * c + records[vy_at] * s
-            turn = rate * half_track
-            force_left = k * (left - forward + turn)
-            force_right = k * (right - forward - turn)
-            if force_left > limit:
-                force_left = limit
-            elif force_left < -limit:
-                force_left = -limit
-            if force_right > limit:
-                force_right = limit
-            elif force_right < -limit:
-                force_right = -limit
-            total = force_left + force_right
-            # The written record (θ, f_x, f_y, τ) takes the read one's (θ, ẋ, ẏ, θ̇) place.
-            records[vx_at] = total * c
-            records[vy_at] = total * s
-            records[rate_at] = (force_right - force_left) * half_track
-            records[heading_at] = heading
-        for at in self._idle:
-            records[at] = 0.0
-        self._substep_records.write()
+        for rows in rim_speeds:
+            records = read()
+            if len(records) != self._substep_size:
+                self._lay_out_substep(len(records))
+            for (theta_at, vx_at, vy_at, rate_at, heading_at, limit), (left, right) in zip(
+                self._slots, rows, strict=True
+            ):
+                rate = records[rate_at]
+                heading = records[theta_at] + rate * substep
+                c = cos(heading)
+                s = sin(heading)
+                forward = records[vx_at] * c + records[vy_at] * s
+                turn = rate * half_track
+                force_left = k * (left - forward + turn)
+                force_right = k * (right - forward - turn)
+                if force_left > limit:
+                    force_left = limit
+                elif force_left < -limit:
+                    force_left = -limit
+                if force_right > limit:
+                    force_right = limit
+                elif force_right < -limit:
+                    force_right = -limit
+                total = force_left + force_right
+                # The written record (θ, f_x, f_y, τ) takes the read one's (θ, ẋ, ẏ, θ̇) place.
+                records[vx_at] = total * c
+                records[vy_at] = total * s
+                records[rate_at] = (force_right - force_left) * half_track
+                records[heading_at] = heading
+            for at in self._idle:
+                records[at] = 0.0
+            write()
+            space_step(space, substep)
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.

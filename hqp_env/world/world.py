@@ -29,7 +29,6 @@ from numpy.typing import ArrayLike
 
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
-from hqp_env.world.chipmunk import handle, space_step
 from hqp_env.world.contacts import ContactMonitor
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.layers import OBSTACLE_FILTER, Layer
@@ -130,7 +129,6 @@ class World:
         self._space = pymunk.Space(threaded=False)
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
         self._space.collision_slop = float(collision_slop)
-        self._space_handle = handle(self._space)
         self._drive = WheelDrive(
             self._space,
             initial,
@@ -285,12 +283,8 @@ class World:
         """
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
         rims = plan.rim_speeds.tolist()
-        rows = rims if len(rims) > 1 else rims * self._substeps
-        push, space, substep = self._drive.push, self._space_handle, self._substep
         self._contacts.start_period()
-        for row in rows:
-            push(row, substep)
-            space_step(space, substep)
+        self._drive.advance(rims if len(rims) > 1 else rims * self._substeps, self._substep)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout

@@ -23,7 +23,7 @@ SUBSTEP = 0.005  # [s]
 POSES = np.array([(0.0, 0.0, 0.2), (0.3, 1.6, -0.1), (-1.2, 0.8, 0.05)])
 TRACTION = (1.0, 0.7, 1.2)
 WALL = [(0.9, -2.0), (1.3, -2.0), (1.3, 3.0), (0.9, 3.0)]  # [m], just ahead of robots 0, 1
-SUBSTEPS = 150
+PERIODS, SUBSTEPS = 15, 10
 
 
 def space_with_drive() -> tuple[pymunk.Space, WheelDrive]:
@@ -110,30 +110,28 @@ def states(space: pymunk.Space) -> list[tuple]:
 
 
 @pytest.mark.parametrize(
-    ("mount_at", "wall_at"), [(None, 0), (0, 0), (70, 40)], ids=["alone", "mounted", "late"]
+    ("mount_at", "wall_at"), [(None, 0), (0, 0), (7, 4)], ids=["alone", "mounted", "late"]
 )
 def test_batched_drive_equals_the_law_through_pymunks_properties(mount_at, wall_at):
     (ours, drive), (theirs, reference) = space_with_drive(), space_with_drive()
     rng = np.random.default_rng(3)
     touched = False
-    for substep in range(SUBSTEPS):
+    for period in range(PERIODS):
         for space, twin in ((ours, drive), (theirs, reference)):
-            if substep == wall_at:
+            if period == wall_at:
                 add_wall(space)
-            if substep == mount_at:
+            if period == mount_at:
                 mount(space, twin)
-        rims = rng.uniform(-0.3, 1.2, (len(POSES), 2))  # m/s; often past the traction limit
-        drive.push(rims.tolist(), SUBSTEP)
-        reference_push(theirs, reference.bodies, rims.tolist())
+        rims = rng.uniform(-0.3, 1.2, (SUBSTEPS, len(POSES), 2))  # m/s, often past traction
+        drive.advance(rims.tolist(), SUBSTEP)
+        for row in rims.tolist():
+            reference_push(theirs, reference.bodies, row)
+            theirs.step(SUBSTEP)
         assert states(ours) == states(theirs)
-        ours.step(SUBSTEP)
-        theirs.step(SUBSTEP)
-        assert states(ours) == states(theirs)
-        state = drive.state(rims)
-        expected = reference_state(reference.bodies, rims)
+        state = drive.state(rims[-1])
         table = np.column_stack(
             (state.poses, state.velocities, state.lateral_slip, state.wheel_slip)
         )
-        assert table.tobytes() == expected.tobytes()
+        assert table.tobytes() == reference_state(reference.bodies, rims[-1]).tobytes()
         touched |= any(touching(body) for body in drive.bodies)
     assert touched
