@@ -80,17 +80,15 @@ def new_point_query_info() -> Any:
 
 
 class BodyBatch:
-    """Fields of every body of a space, read, and optionally written back, in one C call each.
+    """Fields of every body of a space, read and written back in one C call each.
 
     :meth:`read` fills one record of floats per body, in the space's iteration order (the
     order the bodies were added while none is removed, the space's static body included once
-    ``Space.static_body`` has been asked for), with the fields ``read`` selects, packed as
-    ``pymunk.batch.get_body_layout`` says: e.g. ANGLE | VELOCITY | ANGULAR_VELOCITY gives
-    (θ, ẋ, ẏ, θ̇) per body. :meth:`write` then sets the fields ``write`` selects, packed the
-    same way in records of the same length, from the edited records: e.g. ANGLE | FORCE |
-    TORQUE as (θ, f_x, f_y, τ), every body's in the space, so a body meant to stay as it is
-    needs its own values in its record (setting a body's angle to its own value, or a
-    force to the zero Chipmunk leaves after every step, changes nothing).
+    ``Space.static_body`` has been asked for), with the selected fields packed as
+    ``pymunk.batch.get_body_layout`` says: ANGLE | VELOCITY | ANGULAR_VELOCITY, for one,
+    gives (θ, ẋ, ẏ, θ̇) per body. :meth:`write` sets the same fields of every body from the
+    records, edited or not: a field left as read is set to its own value, which changes
+    nothing.
 
     These are ``pymunk.batch``'s C iterators, which call ``cpBodyGetAngle``,
     ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
@@ -98,26 +96,19 @@ class BodyBatch:
 
     Args:
         space: the space whose bodies to read and write (they may change between reads).
-        read: the fields :meth:`read` fills (not ``BODY_ID``).
-        write: the fields :meth:`write` sets, ``None`` for a read-only batch.
-
-    Raises:
-        ValueError: if the write fields' records are not as long as the read fields'.
+        fields: the fields of a record (not ``BODY_ID``).
     """
 
-    def __init__(
-        self, space: pymunk.Space, read: BodyFields, write: BodyFields | None = None
-    ) -> None:
-        self.stride = get_body_layout(read).float_stride
-        """Floats per body record."""
-        if write is not None and get_body_layout(write).float_stride != self.stride:
-            raise ValueError(f"{write} and {read} records must have the same length")
+    def __init__(self, space: pymunk.Space, fields: BodyFields) -> None:
+        self.layout = get_body_layout(fields)
+        """Where each field is in a record (``layout[field]`` = (offset, size))."""
+        self.stride = self.layout.float_stride
+        """Floats per record."""
         self._space = space
         self._handle = handle(space)
         self._floats = ffi.gc(lib.pmFloatArrayNew(0), lib.pmFloatArrayFree)
         self._ids = ffi.gc(lib.pmIntArrayNew(0), lib.pmIntArrayFree)
-        self._get = self._iteration(read)
-        self._set = None if write is None else self._iteration(write)
+        self._fields = self._iteration(fields)
         self._view = memoryview(b"").cast("d")
         self._num = self._max = 0  # the array's length and capacity the view is for
 
@@ -136,7 +127,7 @@ class BodyBatch:
         """
         floats = self._floats
         floats.num = 0
-        _each_body(self._handle, _get_fields, self._get)
+        _each_body(self._handle, _get_fields, self._fields)
         # The iterator appends and reallocates the array as it grows, which changes its
         # capacity: a new view only then, or when the number of bodies changes.
         if floats.num != self._num or floats.max != self._max:
@@ -145,12 +136,12 @@ class BodyBatch:
         return self._view
 
     def write(self) -> None:
-        """Set every body's write fields from the records of the last :meth:`read`.
+        """Set every body's fields from the records of the last :meth:`read`.
 
         No body may have been added or removed since that read.
         """
         self._floats.num = 0  # the setter takes the records from the array's start
-        _each_body(self._handle, _set_fields, self._set)
+        _each_body(self._handle, _set_fields, self._fields)
 
     def offset(self, body: pymunk.Body) -> int:
         """Where the body's record starts in the view :meth:`read` returns (as of now).
@@ -160,11 +151,7 @@ class BodyBatch:
         """
         ids = self._ids
         ids.num = 0
-        fetch = ffi.new("pmBatchedData *")
-        fetch.fields = BodyFields.BODY_ID.value
-        fetch.floatArray = self._floats
-        fetch.intArray = ids
-        _each_body(self._handle, _get_fields, fetch)
+        _each_body(self._handle, _get_fields, self._iteration(BodyFields.BODY_ID))
         order = ffi.unpack(ids.arr, ids.num)
         if body.id not in order:
             raise ValueError(f"{body} is not in the space")

@@ -86,7 +86,7 @@ class Readout:
             self.wheel_slip,
         ):
             if value is not None:
-                value.setflags(write=False)
+                value.setflags(False)  # write=False: a third of the keyword call's cost
 
 
 @dataclass(frozen=True)

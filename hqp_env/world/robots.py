@@ -61,11 +61,14 @@ __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
 
-#: A body's record before a substep, read then written in place: (θ, ẋ, ẏ, θ̇), then
-#: (θ, f_x, f_y, τ) (pymunk.batch's packing order).
+#: A body's record around a substep: (θ, ẋ, ẏ, θ̇, f_x, f_y, τ), read, then written back
+#: with the robots' wheel forces and the control bodies' angles.
 _SUBSTEP_FIELDS = (
-    BodyFields.ANGLE | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY,
-    BodyFields.ANGLE | BodyFields.FORCE | BodyFields.TORQUE,
+    BodyFields.ANGLE
+    | BodyFields.VELOCITY
+    | BodyFields.ANGULAR_VELOCITY
+    | BodyFields.FORCE
+    | BodyFields.TORQUE
 )
 #: A body's record for the state: (θ, x, y, ẋ, ẏ, θ̇).
 _STATE_FIELDS = (
@@ -207,38 +210,44 @@ class WheelDrive:
         # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
         # offsets of the robots' and control bodies' records follow the space's bodies.
         self._space_handle = handle(space)
-        self._substep_records = BodyBatch(space, *_SUBSTEP_FIELDS)
+        self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
         self._state_records = BodyBatch(space, _STATE_FIELDS)
         self._substep_size = self._state_size = -1  # floats laid out for: none yet
-        self._slots: list[tuple[int, int, int, int, int, float]] = []
-        self._idle: list[int] = []
+        # Per robot: where its θ, ẋ, ẏ, θ̇, f_x, f_y, τ and its control body's θ are among
+        # the records, and its ± wheel force limit.
+        self._slots: list[tuple] = []
         self._state_offsets: list[int] = []
 
     def _lay_out_substep(self, size: int) -> None:
-        """Find the robots' and control bodies' records among ``size`` floats of the space's."""
+        """Find the robots' and control bodies' fields among ``size`` floats of records."""
         records = self._substep_records
+        layout = records.layout
+        fields = [
+            layout[BodyFields.ANGLE][0],
+            layout[BodyFields.VELOCITY][0],
+            layout[BodyFields.VELOCITY][0] + 1,
+            layout[BodyFields.ANGULAR_VELOCITY][0],
+            layout[BodyFields.FORCE][0],
+            layout[BodyFields.FORCE][0] + 1,
+            layout[BodyFields.TORQUE][0],
+        ]
         self._slots = []
         for body, control, limit in zip(
             self.bodies, self._controls, self._wheel_limits, strict=True
         ):
-            at = records.offset(body)
-            self._slots.append((at, at + 1, at + 2, at + 3, records.offset(control), limit))
-        driven = {slot[0] for slot in self._slots} | {slot[4] for slot in self._slots}
-        # Any other body (the payload, the static body) gets a zero force and torque, as
-        # Chipmunk leaves them after every step.
-        self._idle = [
-            at + k for at in range(0, size, records.stride) if at not in driven for k in (1, 2, 3)
-        ]
+            at, heading_at = records.offset(body), records.offset(control)
+            self._slots.append(
+                (*(at + field for field in fields), heading_at + fields[0], limit, -limit)
+            )
         self._substep_size = size
 
     def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:
         """Run physics substeps, each with its wheels' rim speeds.
 
         Before each substep every robot gets its wheel force and torque and its groove is
-        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇) of every body
-        in the space, one writes (θ, f_x, f_y, τ) back: the robots' own angles and their
-        wheel force and torque, the control bodies' angle θ̂ with their zero velocity as a
-        zero force (a kinematic body has no use for it), zeros for the other bodies.
+        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
+        of every body in the space, one writes them back, with the robots' wheel forces and
+        torques and the control bodies' angles θ̂ changed.
 
         Args:
             rim_speeds: per substep, rows (s_l, s_r) [m/s] per robot: the wheels' rim
@@ -252,9 +261,12 @@ class WheelDrive:
             records = read()
             if len(records) != self._substep_size:
                 self._lay_out_substep(len(records))
-            for (theta_at, vx_at, vy_at, rate_at, heading_at, limit), (left, right) in zip(
-                self._slots, rows, strict=True
-            ):
+            # strict=True's check costs a tenth of this loop, and the wheel plan has a row per
+            # robot by construction.
+            for slot, (left, right) in zip(self._slots, rows, strict=False):
+                theta_at, vx_at, vy_at, rate_at, fx_at, fy_at, torque_at, heading_at, limit, low = (
+                    slot
+                )
                 rate = records[rate_at]
                 heading = records[theta_at] + rate * substep
                 c = cos(heading)
@@ -265,20 +277,17 @@ class WheelDrive:
                 force_right = k * (right - forward - turn)
                 if force_left > limit:
                     force_left = limit
-                elif force_left < -limit:
-                    force_left = -limit
+                elif force_left < low:
+                    force_left = low
                 if force_right > limit:
                     force_right = limit
-                elif force_right < -limit:
-                    force_right = -limit
+                elif force_right < low:
+                    force_right = low
                 total = force_left + force_right
-                # The written record (θ, f_x, f_y, τ) takes the read one's (θ, ẋ, ẏ, θ̇) place.
-                records[vx_at] = total * c
-                records[vy_at] = total * s
-                records[rate_at] = (force_right - force_left) * half_track
+                records[fx_at] = total * c
+                records[fy_at] = total * s
+                records[torque_at] = (force_right - force_left) * half_track
                 records[heading_at] = heading
-            for at in self._idle:
-                records[at] = 0.0
             write()
             space_step(space, substep)
 
@@ -294,17 +303,26 @@ class WheelDrive:
             self._state_size = len(records)
         values = records.tolist()
         half_track = self._half_track
-        rows = []
+        flat: list[float] = []
         for at, (left, right) in zip(self._state_offsets, rim_speeds.tolist(), strict=True):
             theta, x, y, vx, vy, rate = values[at : at + 6]
             c, s = math.cos(theta), math.sin(theta)
             forward = vx * c + vy * s
             turn = rate * half_track
             lateral = vy * c - vx * s
-            rows.append(
-                (x, y, theta, vx, vy, rate, lateral, left - forward + turn, right - forward - turn)
+            flat += (
+                x,
+                y,
+                theta,
+                vx,
+                vy,
+                rate,
+                lateral,
+                left - forward + turn,
+                right - forward - turn,
             )
-        table = np.array(rows)
+        # One flat list through np.fromiter costs half of np.array on a list of rows.
+        table = np.fromiter(flat, float, len(flat)).reshape(-1, 9)
         return DriveState(
             poses=table[:, 0:3],
             velocities=table[:, 3:6],

@@ -1,7 +1,6 @@
 """The direct Chipmunk calls of hqp_env.world.chipmunk agree exactly with pymunk's public API."""
 
 import math
-from array import array
 
 import pymunk
 import pytest
@@ -10,7 +9,13 @@ from pymunk.batch import BodyFields
 from hqp_env.world import chipmunk
 
 STATE = BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
-LOADS = BodyFields.ANGLE | BodyFields.FORCE | BodyFields.TORQUE
+LOADS = (  # what the wheel drive reads and writes back
+    BodyFields.ANGLE
+    | BodyFields.VELOCITY
+    | BodyFields.ANGULAR_VELOCITY
+    | BodyFields.FORCE
+    | BodyFields.TORQUE
+)
 
 
 def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.Shape]:
@@ -127,15 +132,18 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
     # Twin spaces, one set through the batch, the other through pymunk's properties.
     (ours, pushed, _, _), (theirs, reference, _, _) = moving_pair(), moving_pair()
     turned, turned_reference = with_kinematic(ours, pushed), with_kinematic(theirs, reference)
-    batch = chipmunk.BodyBatch(ours, LOADS, LOADS)
+    batch = chipmunk.BodyBatch(ours, LOADS)
+    angle_at, force_at = batch.layout[BodyFields.ANGLE][0], batch.layout[BodyFields.FORCE][0]
+    torque_at = batch.layout[BodyFields.TORQUE][0]
     for step in range(5):
-        angle, force, torque = 0.05 * step, (1.5 + step, -0.5), -0.25
-        records = batch.read()  # every body's own (θ, f_x, f_y, τ), written back unchanged
-        at = batch.offset(pushed)  # except for two bodies
-        records[at : at + 4] = array("d", (angle, *force, torque))
-        records[batch.offset(turned)] = 0.1 * step
+        force, torque = (1.5 + step, -0.5), -0.25
+        records = batch.read()  # every body's own values, written back unchanged but these
+        at = batch.offset(pushed)
+        records[at + force_at], records[at + force_at + 1] = force
+        records[at + torque_at] = torque
+        records[batch.offset(turned) + angle_at] = 0.1 * step
         batch.write()
-        reference.angle, reference.force, reference.torque = angle, force, torque
+        reference.force, reference.torque = force, torque
         turned_reference.angle = 0.1 * step
         ours.step(0.01)
         theirs.step(0.01)
@@ -143,9 +151,3 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
             assert body_state(body) == body_state(twin)
             assert body.rotation_vector == twin.rotation_vector
     assert all(body.angular_velocity != 0.0 for body in list(ours.bodies)[:2])
-
-
-def test_body_batch_writes_records_of_the_length_it_reads():
-    space, _, _, _ = moving_pair()
-    with pytest.raises(ValueError, match="same length"):
-        chipmunk.BodyBatch(space, STATE, LOADS)
