@@ -2,20 +2,21 @@
 
 pymunk's properties wrap every C call in Python: ``body.velocity`` costs about 0.65 µs, of
 which the C call ``cpBodyGetVelocity`` is 0.25 µs, ``body.force = f`` 0.35 µs against
-0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. Before each of the 10 substeps of a
-control period the world reads three values of every robot and writes three
-(:mod:`hqp_env.world.robots`), then reads every body for the readout and queries the
-obstacles for sensing: through the properties that overhead was half of a world step, and
-one C call per value still cost 0.15 µs each. The names below are the very C functions the
-properties call, so the results are bit-identical; they take the C handles of the space,
-bodies, shapes and constraints (:func:`handle`). :class:`BodyBatch` reads or writes the
-fields of every body of a space in one call, through the C iterators of ``pymunk.batch``,
-which call the same getters and setters.
+0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. The names below are the very C
+functions the properties call, so the results are bit-identical; they take the C handles of
+the space, bodies, shapes and constraints (:func:`handle`).
+
+Before each of the 10 substeps of a control period the world reads the angle, angular
+velocity and velocity of every robot and writes its force, torque and control body's angle
+(:mod:`hqp_env.world.robots`): one C call each, that was 24 calls per substep for 4 robots.
+:class:`BodyBatch` reads or writes the fields of every body of the space in one call instead,
+through the C iterators of ``pymunk.batch``, which call the same getters and setters.
 
 The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
-since pymunk 6, the iterators since 7.4); tests/world/test_world_chipmunk.py checks every
-function here against pymunk's public API, so an upgrade that changes them fails there first.
+since pymunk 6; the batch fields and layouts used here are pymunk 7.4's);
+tests/world/test_world_chipmunk.py checks everything here against pymunk's public API, so an
+upgrade that changes them fails there first.
 """
 
 from __future__ import annotations

@@ -104,4 +104,4 @@ class Payload:
 
     def pin_forces(self, substep: float) -> np.ndarray:
         """Force magnitude [N] of every pin in the last substep, |impulse| / h, shape (n,)."""
-        return np.array([constraint_impulse(pin) for pin in self._pin_handles]) / substep
+        return np.array([constraint_impulse(pin) / substep for pin in self._pin_handles])

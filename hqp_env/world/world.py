@@ -11,9 +11,9 @@ in a single-threaded pymunk space, so the same inputs give bit-identical runs. P
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
 
-The substep loop, the readout and sensing call Chipmunk's C functions directly
-(:mod:`hqp_env.world.chipmunk`): the same functions as pymunk's properties, without their
-Python overhead.
+The substep loop and the readout read and write every body of the space in one C call each,
+and sensing calls Chipmunk's C functions directly (:mod:`hqp_env.world.chipmunk`): the same
+functions as pymunk's properties, without their Python overhead.
 """
 
 from __future__ import annotations
@@ -296,7 +296,8 @@ class World:
                 f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
                 f"got shape {array.shape}"
             )
-        if not np.isfinite(array).all():
+        # count_nonzero: the same test as .all(), at half its cost on these small arrays.
+        if np.count_nonzero(np.isfinite(array)) != array.size:
             rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
             raise ValueError(
                 f"commands must be finite; robots {rows} got {array[rows].tolist()} "
