@@ -7,10 +7,15 @@ and the real-time factor dt / step time of the world alone. The project's target
 real-time factor of at least 200 with the controller in the loop, so the world step alone
 should stay well under 250 µs.
 
-Most of a step is Python, not the solver: before each of the 10 substeps every robot's
-wheel forces are computed from its velocity (3 reads) and set with its groove's heading
-(3 writes), all direct Chipmunk calls (:mod:`hqp_env.world.chipmunk`); the readout reads every
-body once more. Chipmunk's own step is about 3 µs of the 9 µs of a substep for 4 robots.
+Most of a step is still Python, not the solver. Before each of the 10 substeps one C call
+reads (θ, ẋ, ẏ, θ̇, f, τ) of every body of the space and one writes them back
+(:class:`~hqp_env.world.chipmunk.BodyBatch`, about 1.7 µs together), with every robot's
+wheel forces computed in between from its velocity and its groove's heading (about 0.65 µs a
+robot in plain Python floats; numpy would cost more for up to 8 robots, at about 0.4 µs for
+each of the law's twenty-odd array operations); the readout reads every body once more.
+Chipmunk's own step is about 2.2 µs of the 6.5 µs of a substep for 4 robots; the readout
+(robot states, payload pose and pin forces as read-only arrays) costs about 17 µs and the
+wheel plan 4 µs per period.
 """
 
 from __future__ import annotations

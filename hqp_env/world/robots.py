@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pymunk
@@ -133,8 +134,7 @@ def check_stiffness(spec: RobotSpec, moment: float, track_width: float, substep:
         )
 
 
-@dataclass(frozen=True)
-class DriveState:
+class DriveState(NamedTuple):
     """The robot centres' motion and the wheels' slips, arrays of n rows.
 
     Attributes:
