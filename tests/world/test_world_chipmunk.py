@@ -124,6 +124,16 @@ def test_body_batch_follows_bodies_added_later():
     space.add(second, pymunk.Circle(space.static_body, 1.0))  # the static body joins too
     assert sorted(batch.read().tolist()) == [-1.5, 0.0, 0.5]
     assert batch.read()[batch.offset(second)] == -1.5
+    many = [pymunk.Body(1.0, 1.0) for _ in range(60)]  # the C array grows, moving in memory
+    for k, body in enumerate(many):
+        body.angle = 0.01 * k
+    space.add(*many)
+    records = batch.read()
+    assert [records[batch.offset(body)] for body in [first, second, *many]] == [
+        0.5,
+        -1.5,
+        *(0.01 * k for k in range(60)),
+    ]
     with pytest.raises(ValueError, match="not in the space"):
         batch.offset(pymunk.Body(1.0, 1.0))
 
