@@ -85,9 +85,10 @@ class BodyBatch:
 
     :meth:`read` fills one record of floats per body, in the space's iteration order (the
     order the bodies were added while none is removed, the space's static body included once
-    ``Space.static_body`` has been asked for), with the selected fields packed as
-    ``pymunk.batch.get_body_layout`` says: ANGLE | VELOCITY | ANGULAR_VELOCITY, for one,
-    gives (θ, ẋ, ẏ, θ̇) per body. :meth:`write` sets the same fields of every body from the
+    ``Space.static_body`` has been asked for), with the selected fields in pymunk.batch's
+    packing order (``pymunk.batch.get_body_layout``): angle, position, velocity, angular
+    velocity, force, torque, vectors as x then y; ANGLE | VELOCITY | ANGULAR_VELOCITY, for
+    one, gives (θ, ẋ, ẏ, θ̇) per body. :meth:`write` sets the same fields of every body from the
     records, edited or not: a field left as read is set to its own value, which changes
     nothing.
 
@@ -101,11 +102,9 @@ class BodyBatch:
     """
 
     def __init__(self, space: pymunk.Space, fields: BodyFields) -> None:
-        self.layout = get_body_layout(fields)
-        """Where each field is in a record (``layout[field]`` = (offset, size))."""
-        self.stride = self.layout.float_stride
+        self.stride = get_body_layout(fields).float_stride
         """Floats per record."""
-        self._space = space
+        self._space = space  # keeps the C space behind the handle alive
         self._handle = handle(space)
         self._floats = ffi.gc(lib.pmFloatArrayNew(0), lib.pmFloatArrayFree)
         self._ids = ffi.gc(lib.pmIntArrayNew(0), lib.pmIntArrayFree)

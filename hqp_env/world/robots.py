@@ -62,8 +62,8 @@ __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
 
-#: A body's record around a substep: (θ, ẋ, ẏ, θ̇, f_x, f_y, τ), read, then written back
-#: with the robots' wheel forces and the control bodies' angles.
+#: A body's record around a substep, in pymunk.batch's packing order: (θ, ẋ, ẏ, θ̇, f_x, f_y,
+#: τ), read, then written back with the robots' wheel forces and the control bodies' angles.
 _SUBSTEP_FIELDS = (
     BodyFields.ANGLE
     | BodyFields.VELOCITY
@@ -71,7 +71,7 @@ _SUBSTEP_FIELDS = (
     | BodyFields.FORCE
     | BodyFields.TORQUE
 )
-#: A body's record for the state: (θ, x, y, ẋ, ẏ, θ̇).
+#: A body's record for the state, in the same order: (θ, x, y, ẋ, ẏ, θ̇).
 _STATE_FIELDS = (
     BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
 )
@@ -221,24 +221,13 @@ class WheelDrive:
     def _lay_out_substep(self, size: int) -> None:
         """Find the robots' and control bodies' fields among ``size`` floats of records."""
         records = self._substep_records
-        layout = records.layout
-        fields = [
-            layout[BodyFields.ANGLE][0],
-            layout[BodyFields.VELOCITY][0],
-            layout[BodyFields.VELOCITY][0] + 1,
-            layout[BodyFields.ANGULAR_VELOCITY][0],
-            layout[BodyFields.FORCE][0],
-            layout[BodyFields.FORCE][0] + 1,
-            layout[BodyFields.TORQUE][0],
-        ]
         self._slots = []
         for body, control, limit in zip(
             self.bodies, self._controls, self._wheel_limits, strict=True
         ):
             at, heading_at = records.offset(body), records.offset(control)
-            self._slots.append(
-                (*(at + field for field in fields), heading_at + fields[0], limit, -limit)
-            )
+            fields = (at, at + 1, at + 2, at + 3, at + 4, at + 5, at + 6)  # θ, ẋ, ẏ, θ̇, f, τ
+            self._slots.append((*fields, heading_at, limit, -limit))
         self._substep_size = size
 
     def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:

@@ -4,7 +4,7 @@ import math
 
 import pymunk
 import pytest
-from pymunk.batch import BodyFields
+from pymunk.batch import BodyFields, get_body_layout
 
 from hqp_env.world import chipmunk
 
@@ -143,8 +143,7 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
     (ours, pushed, _, _), (theirs, reference, _, _) = moving_pair(), moving_pair()
     turned, turned_reference = with_kinematic(ours, pushed), with_kinematic(theirs, reference)
     batch = chipmunk.BodyBatch(ours, LOADS)
-    angle_at, force_at = batch.layout[BodyFields.ANGLE][0], batch.layout[BodyFields.FORCE][0]
-    torque_at = batch.layout[BodyFields.TORQUE][0]
+    angle_at, force_at, torque_at = 0, 4, 6  # in (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
     for step in range(5):
         force, torque = (1.5 + step, -0.5), -0.25
         records = batch.read()  # every body's own values, written back unchanged but these
@@ -161,3 +160,15 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
             assert body_state(body) == body_state(twin)
             assert body.rotation_vector == twin.rotation_vector
     assert all(body.angular_velocity != 0.0 for body in list(ours.bodies)[:2])
+
+
+def test_body_records_pack_the_fields_in_the_order_the_world_reads_them():
+    # hqp_env.world.robots indexes the records in pymunk.batch's documented packing order.
+    assert get_body_layout(LOADS).fields == {
+        BodyFields.ANGLE: (0, 1),
+        BodyFields.VELOCITY: (1, 2),
+        BodyFields.ANGULAR_VELOCITY: (3, 1),
+        BodyFields.FORCE: (4, 2),
+        BodyFields.TORQUE: (6, 1),
+    }
+    assert list(get_body_layout(STATE).fields.values()) == [(0, 1), (1, 2), (3, 2), (5, 1)]
