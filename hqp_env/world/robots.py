@@ -47,20 +47,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pymunk
+from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import (
-    body_angle,
-    body_angular_velocity,
-    body_position,
-    body_velocity,
-    handle,
-    set_body_angle,
-    set_body_force,
-    set_body_torque,
-)
+from hqp_env.world.chipmunk import BodyBatch, handle, space_step
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -68,6 +61,20 @@ __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check
 
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
+
+#: A body's record around a substep, in pymunk.batch's packing order: (θ, ẋ, ẏ, θ̇, f_x, f_y,
+#: τ), read, then written back with the robots' wheel forces and the control bodies' angles.
+_SUBSTEP_FIELDS = (
+    BodyFields.ANGLE
+    | BodyFields.VELOCITY
+    | BodyFields.ANGULAR_VELOCITY
+    | BodyFields.FORCE
+    | BodyFields.TORQUE
+)
+#: A body's record for the state, in the same order: (θ, x, y, ẋ, ẏ, θ̇).
+_STATE_FIELDS = (
+    BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
+)
 
 
 @dataclass(frozen=True)
@@ -139,8 +146,7 @@ def check_stiffness(spec: RobotSpec, moment: float, track_width: float, substep:
         )
 
 
-@dataclass(frozen=True)
-class DriveState:
+class DriveState(NamedTuple):
     """The robot centres' motion and the wheels' slips, arrays of n rows.
 
     Attributes:
@@ -213,48 +219,78 @@ class WheelDrive:
             self.shapes.append(shape)
             self._controls.append(control)
             self._wheel_limits.append(0.5 * spec.traction_limit * scale)
-        # C handles: the substep loop calls Chipmunk directly (hqp_env.world.chipmunk).
-        self._handles = [handle(body) for body in self.bodies]
-        self._robots = [
-            (handle(body), handle(control), limit)
-            for body, control, limit in zip(
-                self.bodies, self._controls, self._wheel_limits, strict=True
-            )
-        ]
+        # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
+        # offsets of the robots' and control bodies' records follow the space's bodies.
+        self._space_handle = handle(space)
+        self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
+        self._state_records = BodyBatch(space, _STATE_FIELDS)
+        self._substep_size = self._state_size = -1  # floats laid out for: none yet
+        # Per robot: where its θ, ẋ, ẏ, θ̇, f_x, f_y, τ and its control body's θ are among
+        # the records, and its ± wheel force limit.
+        self._slots: list[tuple] = []
+        self._state_offsets: list[int] = []
 
-    def push(self, rim_speeds: list[list[float]], substep: float) -> None:
-        """Set every robot's wheel force and torque, and align its groove, for one substep.
+    def _lay_out_substep(self, size: int) -> None:
+        """Find the robots' and control bodies' fields among ``size`` floats of records."""
+        records = self._substep_records
+        self._slots = []
+        for body, control, limit in zip(
+            self.bodies, self._controls, self._wheel_limits, strict=True
+        ):
+            at, heading_at = records.offset(body), records.offset(control)
+            fields = (at, at + 1, at + 2, at + 3, at + 4, at + 5, at + 6)  # θ, ẋ, ẏ, θ̇, f, τ
+            self._slots.append((*fields, heading_at, limit, -limit))
+        self._substep_size = size
 
-        Call it right before each ``space.step(substep)``.
+    def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:
+        """Run physics substeps, each with its wheels' rim speeds.
+
+        Before each substep every robot gets its wheel force and torque and its groove is
+        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
+        of every body in the space, one writes them back, with the robots' wheel forces and
+        torques and the control bodies' angles θ̂ changed.
 
         Args:
-            rim_speeds: rows (s_l, s_r) [m/s], the wheels' rim speeds ρ r ω over the substep.
+            rim_speeds: per substep, rows (s_l, s_r) [m/s] per robot: the wheels' rim
+                speeds ρ r ω over the substep.
             substep: the physics substep h_sub [s].
         """
-        k, half_track = self._stiffness, self._half_track
+        read, write = self._substep_records.read, self._substep_records.write
+        space, k, half_track = self._space_handle, self._stiffness, self._half_track
         cos, sin = math.cos, math.sin
-        for (body, control, limit), (left, right) in zip(self._robots, rim_speeds, strict=True):
-            rate = body_angular_velocity(body)
-            heading = body_angle(body) + rate * substep
-            c = cos(heading)
-            s = sin(heading)
-            velocity = body_velocity(body)
-            forward = velocity.x * c + velocity.y * s
-            turn = rate * half_track
-            force_left = k * (left - forward + turn)
-            force_right = k * (right - forward - turn)
-            if force_left > limit:
-                force_left = limit
-            elif force_left < -limit:
-                force_left = -limit
-            if force_right > limit:
-                force_right = limit
-            elif force_right < -limit:
-                force_right = -limit
-            total = force_left + force_right
-            set_body_force(body, (total * c, total * s))
-            set_body_torque(body, (force_right - force_left) * half_track)
-            set_body_angle(control, heading)
+        for rows in rim_speeds:
+            records = read()
+            if len(records) != self._substep_size:
+                self._lay_out_substep(len(records))
+            # strict=True's check costs a tenth of this loop, and the wheel plan has a row per
+            # robot by construction.
+            for slot, (left, right) in zip(self._slots, rows, strict=False):
+                theta_at, vx_at, vy_at, rate_at, fx_at, fy_at, torque_at, heading_at, limit, low = (
+                    slot
+                )
+                rate = records[rate_at]
+                heading = records[theta_at] + rate * substep
+                c = cos(heading)
+                s = sin(heading)
+                forward = records[vx_at] * c + records[vy_at] * s
+                turn = rate * half_track
+                force_left = k * (left - forward + turn)
+                force_right = k * (right - forward - turn)
+                if force_left > limit:
+                    force_left = limit
+                elif force_left < low:
+                    force_left = low
+                if force_right > limit:
+                    force_right = limit
+                elif force_right < low:
+                    force_right = low
+                total = force_left + force_right
+                records[fx_at] = total * c
+                records[fy_at] = total * s
+                records[torque_at] = (force_right - force_left) * half_track
+                records[heading_at] = heading
+            write()
+            space_step(space, substep)
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
@@ -262,21 +298,32 @@ class WheelDrive:
         Args:
             rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, (n, 2).
         """
+        records = self._state_records.read()
+        if len(records) != self._state_size:
+            self._state_offsets = [self._state_records.offset(body) for body in self.bodies]
+            self._state_size = len(records)
+        values = records.tolist()
         half_track = self._half_track
-        rows = []
-        for body, (left, right) in zip(self._handles, rim_speeds.tolist(), strict=True):
-            position, velocity = body_position(body), body_velocity(body)
-            x, y, vx, vy = position.x, position.y, velocity.x, velocity.y
-            theta = body_angle(body)
-            rate = body_angular_velocity(body)
+        flat: list[float] = []
+        for at, (left, right) in zip(self._state_offsets, rim_speeds.tolist(), strict=True):
+            theta, x, y, vx, vy, rate = values[at : at + 6]
             c, s = math.cos(theta), math.sin(theta)
             forward = vx * c + vy * s
             turn = rate * half_track
             lateral = vy * c - vx * s
-            rows.append(
-                (x, y, theta, vx, vy, rate, lateral, left - forward + turn, right - forward - turn)
+            flat += (
+                x,
+                y,
+                theta,
+                vx,
+                vy,
+                rate,
+                lateral,
+                left - forward + turn,
+                right - forward - turn,
             )
-        table = np.array(rows)
+        # One flat list through np.fromiter costs half of np.array on a list of rows.
+        table = np.fromiter(flat, float, len(flat)).reshape(-1, 9)
         return DriveState(
             poses=table[:, 0:3],
             velocities=table[:, 3:6],

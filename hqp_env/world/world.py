@@ -12,9 +12,9 @@ in a single-threaded pymunk space, so the same inputs give bit-identical runs. P
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
 
-The substep loop, the readout and sensing call Chipmunk's C functions directly
-(:mod:`hqp_env.world.chipmunk`): the same functions as pymunk's properties, without their
-Python overhead.
+The substep loop and the readout read and write every body of the space in one C call each,
+and sensing calls Chipmunk's C functions directly (:mod:`hqp_env.world.chipmunk`): the same
+functions as pymunk's properties, without their Python overhead.
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ from numpy.typing import ArrayLike
 
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
-from hqp_env.world.chipmunk import handle, space_step
 from hqp_env.world.contacts import ContactMonitor
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.layers import OBSTACLE_FILTER, Layer
@@ -131,7 +130,6 @@ class World:
         self._space = pymunk.Space(threaded=False)
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
         self._space.collision_slop = float(collision_slop)
-        self._space_handle = handle(self._space)
         spec = robot if robot is not None else RobotSpec()
         self._drive = WheelDrive(
             self._space,
@@ -292,12 +290,8 @@ class World:
         """
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
         rims = plan.rim_speeds.tolist()
-        rows = rims if len(rims) > 1 else rims * self._substeps
-        push, space, substep = self._drive.push, self._space_handle, self._substep
         self._contacts.start_period()
-        for row in rows:
-            push(row, substep)
-            space_step(space, substep)
+        self._drive.advance(rims if len(rims) > 1 else rims * self._substeps, self._substep)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout
@@ -309,7 +303,8 @@ class World:
                 f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
                 f"got shape {array.shape}"
             )
-        if not np.isfinite(array).all():
+        # count_nonzero: the same test as .all(), at half its cost on these small arrays.
+        if np.count_nonzero(np.isfinite(array)) != array.size:
             rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
             raise ValueError(
                 f"commands must be finite; robots {rows} got {array[rows].tolist()} "
