@@ -157,6 +157,8 @@ class TransportSimulation:
         self._noisy = noise.position_std > 0 or noise.heading_std > 0
         self._target = 0
         self._pending: tuple[ControlOutput, SensorReadings] | None = None
+        self._points: np.ndarray | None = None
+        self._points_of: np.ndarray | None = None  # the poses array _points was computed from
         if scenario.payload_mounted:
             self._mount()
             self.mount_time = 0.0
@@ -175,6 +177,21 @@ class TransportSimulation:
     def time(self) -> float:
         """Simulated time [s]."""
         return self.world.readout.time
+
+    def true_points(self) -> np.ndarray:
+        """The true offset points p_i [m] of the current state, (n, 2), read-only.
+
+        Computed once per state and shared by the simulation's errors, the payload mounting
+        and the environments' reward and observations. The readout's poses are read-only, so
+        the identity of the poses array identifies the state.
+        """
+        poses = self.world.readout.poses
+        if self._points_of is not poses:
+            points = offset_points(poses, self.params.offset_length)
+            points.setflags(write=False)
+            self._points, self._points_of = points, poses
+        assert self._points is not None
+        return self._points
 
     def true_readings(self) -> SensorReadings:
         """The obstacles sensed from the true poses now, within the scenario's sensor range.
@@ -229,7 +246,7 @@ class TransportSimulation:
         start_time = self.world.readout.time
         readout = self.world.step(sent)
         self._pending = None
-        points = offset_points(readout.poses, self.params.offset_length)
+        points = self.true_points()
         navigation_error = self.navigation.error(points, target.pose)
         formation_error = self.formation.error(points)
         if self._settle_end is not None:  # holding the last goal, already reached
@@ -260,18 +277,16 @@ class TransportSimulation:
     def _reached(self, stage: Stage, target: Target, navigation_error: np.ndarray) -> bool:
         if stage is not Stage.CARRYING:
             return False
-        distance = math.hypot(navigation_error[0], navigation_error[1])
+        x, y, heading = navigation_error.tolist()  # Python floats: cheaper than numpy scalars
+        distance = math.hypot(x, y)
         if not target.is_goal:
             return distance < self.waypoint_tolerance
-        return distance < self.position_tolerance and abs(navigation_error[2]) < (
-            self.heading_tolerance
-        )
+        return distance < self.position_tolerance and abs(heading) < self.heading_tolerance
 
     def _mount(self) -> None:
         # The plate's holes are made for the desired shape: placed over the formation, they
         # pull the robots into it exactly (what is left of ||d - d*|| at the switch).
-        points = offset_points(self.world.readout.poses, self.params.offset_length)
-        pose = self.navigation.formation_pose(points)
+        pose = self.navigation.formation_pose(self.true_points())
         self.world.mount_payload(placed_shape(self.scenario.shape, pose), yaw=float(pose[2]))
 
 

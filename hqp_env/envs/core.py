@@ -44,7 +44,6 @@ from hqp_env.envs.reward import (
     reward_terms,
 )
 from hqp_env.envs.scenario_source import ScenarioSource
-from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Scenario
 from hqp_env.simulation import TransportSimulation
 
@@ -151,7 +150,7 @@ class TransportCore:
         self._steps = 0
         self._goals_reached = 0
         self.output = simulation.control()
-        points = offset_points(simulation.world.readout.poses, scenario.params.offset_length)
+        points = simulation.true_points()
         distances = simulation.formation.error(points)
         start_error = math.sqrt(distances @ distances)
         self._lowest_error = start_error
@@ -213,8 +212,7 @@ class TransportCore:
         if simulation.target is record.target:
             self._distance = distance
         elif not succeeded:
-            points = offset_points(readout.poses, simulation.params.offset_length)
-            self._distance = self._target_distance(points)
+            self._distance = self._target_distance(simulation.true_points())
         self._features = None
         info: dict[str, Any] = dict(terms)
         info.update(
