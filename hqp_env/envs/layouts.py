@@ -30,6 +30,8 @@ stage                1         1 in S2, 0 in S1
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from hqp_env.envs.observation import (
@@ -38,6 +40,7 @@ from hqp_env.envs.observation import (
     SLOT_SIZE,
     TEAM_SCALE,
     Features,
+    values_size,
 )
 
 __all__ = [
@@ -62,25 +65,29 @@ def local_size(n: int, slots: int) -> int:
 def _bounded(vector: np.ndarray) -> np.ndarray:
     """``vector`` clipped in place to the observation bounds, as a new float32 array.
 
-    np.minimum and np.maximum with ``out`` give np.clip's values with less overhead.
+    np.maximum and np.minimum with ``out`` give np.clip's values with less overhead; the
+    float32 output makes the minimum's float64 values rounded once, as ``astype`` would.
     """
     np.maximum(vector, -OBSERVATION_LIMIT, out=vector)
-    np.minimum(vector, OBSERVATION_LIMIT, out=vector)
-    return vector.astype(np.float32)
+    return np.minimum(vector, OBSERVATION_LIMIT, out=np.empty(vector.shape, np.float32))
+
+
+@cache
+def _centralised_index(n: int, slots: int) -> np.ndarray:
+    """Where each centralised entry is in :attr:`Features.values`, (13 n + 3 k + 5,)."""
+    table = np.arange(n * ROBOT_FEATURES).reshape(n, ROBOT_FEATURES)
+    first_slots = n * ROBOT_FEATURES + slots * SLOT_SIZE * np.arange(n)[:, None]
+    robots = np.hstack((table, first_slots + np.arange(SLOT_SIZE)))
+    rest = np.arange(n * (ROBOT_FEATURES + slots * SLOT_SIZE), values_size(n, slots))
+    index = np.concatenate((robots.ravel(), rest))
+    index.setflags(write=False)
+    return index
 
 
 def centralised_observation(features: Features) -> np.ndarray:
     """The centralised observation (module table), float32."""
     n, slots = features.robots.shape[0], features.team_slots.shape[0]
-    vector = np.empty(centralised_size(n, slots))
-    robot_end = n * (ROBOT_FEATURES + SLOT_SIZE)
-    robots = vector[:robot_end].reshape(n, ROBOT_FEATURES + SLOT_SIZE)
-    robots[:, :ROBOT_FEATURES] = features.robots
-    robots[:, ROBOT_FEATURES:] = features.robot_slots[:, 0]
-    vector[robot_end:-5] = features.team_slots.ravel()
-    vector[-5:-1] = features.goal
-    vector[-1] = features.stage
-    return _bounded(vector)
+    return _bounded(features.values[_centralised_index(n, slots)])
 
 
 def others_index(n: int) -> np.ndarray:

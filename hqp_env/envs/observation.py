@@ -46,7 +46,8 @@ from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario
 from hqp_env.simulation import TransportSimulation
-from hqp_env.tasks import NavigationTask, Proximity
+from hqp_env.tasks import NavigationTask
+from hqp_env.world import SensorReadings
 
 __all__ = [
     "GOAL_SCALE",
@@ -56,6 +57,7 @@ __all__ = [
     "TEAM_SCALE",
     "FeatureBuilder",
     "Features",
+    "values_size",
 ]
 
 OBSERVATION_LIMIT = 10.0
@@ -82,6 +84,10 @@ class Features(NamedTuple):
         team_slots: obstacle slots from the centroid, (k, 3).
         goal: the goal block, (4,).
         stage: 1.0 in S2, 0.0 in S1.
+        values: ``robots``, ``robot_slots``, ``team_slots``, ``goal`` and ``stage`` flat and
+            in that order, (10 n + 3 k (n + 1) + 5,): the arrays above are views of it, so
+            that an observation is gathered from it in one indexing
+            (:func:`values_size`).
     """
 
     robots: np.ndarray
@@ -90,6 +96,12 @@ class Features(NamedTuple):
     team_slots: np.ndarray
     goal: np.ndarray
     stage: float
+    values: np.ndarray
+
+
+def values_size(n: int, slots: int) -> int:
+    """Length of :attr:`Features.values` for n robots and k slots."""
+    return n * ROBOT_FEATURES + (n + 1) * slots * SLOT_SIZE + 5
 
 
 class FeatureBuilder:
@@ -104,7 +116,6 @@ class FeatureBuilder:
         params = scenario.params
         self.n = scenario.n
         self.slots = slots
-        self._offset = params.offset_length
         self._range = scenario.sensor_range
         self._desired = (scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX
         reference = NavigationTask(scenario.heading_weights, scenario.shape).reference_heading
@@ -113,6 +124,10 @@ class FeatureBuilder:
         self._turn_rate = turn_rate
         self._command_unit = np.array([1.0 / speed, 1.0 / turn_rate])
         self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
+        # Where each part of Features.values starts and ends.
+        self._table_end = self.n * ROBOT_FEATURES
+        self._team_start = self._table_end + self.n * slots * SLOT_SIZE
+        self._goal_start = self._team_start + slots * SLOT_SIZE
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state.
@@ -127,16 +142,17 @@ class FeatureBuilder:
         n = self.n
         readout = simulation.world.readout
         poses, velocities = readout.poses, readout.velocities
+        true_points = simulation.true_points()
+        x_c, y_c, psi = simulation.navigation.formation_pose(true_points).tolist()
+        to_frame = complex(math.cos(psi), -math.sin(psi))
         # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
         vectors = np.empty((3, n), dtype=complex)
-        heading = np.exp(1j * poses[:, 2], out=vectors[1])
-        points = poses[:, :2] @ _AS_COMPLEX + self._offset * heading
-        x_c, y_c, psi = simulation.navigation.formation_pose(_planar(points)).tolist()
-        to_frame = complex(math.cos(psi), -math.sin(psi))
-        np.subtract(points, complex(x_c, y_c), out=vectors[0])
+        np.subtract(true_points.view(complex)[:, 0], complex(x_c, y_c), out=vectors[0])
+        np.exp(1j * poses[:, 2], out=vectors[1])
         np.matmul(velocities[:, :2], _AS_COMPLEX, out=vectors[2])
         vectors *= (to_frame * self._row_factors)[:, None]
-        robots = np.empty((n, ROBOT_FEATURES))
+        values = np.empty(values_size(n, self.slots))
+        robots = values[: self._table_end].reshape(n, ROBOT_FEATURES)
         # Columns (0, 1), (2, 3) and (4, 5) of the table, each pair seen as one complex number.
         planar_columns = robots.view(complex)
         planar_columns[:, 0] = (vectors[0] - self._desired) * (1.0 / ERROR_SCALE)
@@ -151,53 +167,57 @@ class FeatureBuilder:
             robots[:, 9] = 0.0
         else:
             np.multiply(pins, 1.0 / FORCE_SCALE, out=robots[:, 9])
-        readings = simulation.true_readings()
+        # The slots, the goal block and the stage: Python floats, written in one assignment.
+        rest = self._slots(simulation.true_readings(), to_frame)
         target = simulation.target
         if target is None:
-            goal = np.zeros(4)
+            rest += (0.0, 0.0, 0.0, 0.0)
         else:
             x, y, goal_psi = target.pose.tolist()
             along = (complex(x, y) - complex(x_c, y_c)) * to_frame / GOAL_SCALE
             heading_error = goal_psi - psi
-            goal = np.array(
-                (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
-            )
+            rest += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
+        rest.append(stage)
+        values[self._table_end :] = rest
         return Features(
             robots=robots,
             positions=_planar(vectors[0]),
-            robot_slots=self._slots(readings.individual, n, to_frame),
-            team_slots=self._slots(readings.team, 1, to_frame)[0],
-            goal=goal,
+            robot_slots=values[self._table_end : self._team_start].reshape(n, self.slots, -1),
+            team_slots=values[self._team_start : self._goal_start].reshape(self.slots, -1),
+            goal=values[self._goal_start : -1],
             stage=stage,
+            values=values,
         )
 
-    def _slots(self, readings: Proximity, groups: int, to_frame: complex) -> np.ndarray:
-        """The k nearest readings of each query point as slots, (groups, k, 3).
+    def _slots(self, readings: SensorReadings, to_frame: complex) -> list[float]:
+        """The k nearest readings of each robot, then of the centroid, as (n + 1) k slots.
 
-        A handful of readings per step: plain Python on their lists is cheaper than numpy,
-        and the slots are filled in a flat list that becomes one array at the end.
+        A handful of readings per step: plain Python on their lists is cheaper than numpy.
+        The centroid's readings are those of a query point n after the robots' 0 to n - 1.
         """
-        distances = readings.distances.tolist()
-        count = len(distances)
-        flat = [0.0] * (groups * self.slots * SLOT_SIZE)
-        if count:
-            normals = readings.normals.tolist()
-            owners = [0] * count if readings.owners is None else readings.owners.tolist()
-            filled = [0] * groups
+        flat = [0.0] * ((self.n + 1) * self.slots * SLOT_SIZE)
+        filled = [0] * (self.n + 1)
+        for proximity, owner in ((readings.individual, None), (readings.team, self.n)):
+            distances = proximity.distances.tolist()
+            count = len(distances)
+            if not count:
+                continue
+            normals = proximity.normals.tolist()
+            owners = [owner] * count if proximity.owners is None else proximity.owners.tolist()
             # Nearest first; each query point's first k in that order are its k nearest.
             for index in sorted(range(count), key=distances.__getitem__):
-                owner = owners[index]
-                rank = filled[owner]
+                query = owners[index]
+                rank = filled[query]
                 if rank == self.slots:
                     continue
-                filled[owner] = rank + 1
-                proximity = 1.0 - distances[index] / self._range
+                filled[query] = rank + 1
+                nearness = 1.0 - distances[index] / self._range
                 normal_x, normal_y = normals[index]
-                towards = complex(-normal_x, -normal_y) * to_frame * proximity
-                start = (owner * self.slots + rank) * SLOT_SIZE
-                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, proximity)
-        return np.array(flat).reshape(groups, self.slots, SLOT_SIZE)
+                towards = complex(-normal_x, -normal_y) * to_frame * nearness
+                start = (query * self.slots + rank) * SLOT_SIZE
+                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, nearness)
+        return flat
 
 
 def _planar(values: np.ndarray) -> np.ndarray:
