@@ -47,7 +47,7 @@ from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario
 from hqp_env.simulation import TransportSimulation
 from hqp_env.tasks import NavigationTask
-from hqp_env.world import SensorReadings
+from hqp_env.world import Readout, SensorReadings
 
 __all__ = [
     "GOAL_SCALE",
@@ -117,12 +117,12 @@ class FeatureBuilder:
         self.n = scenario.n
         self.slots = slots
         self._range = scenario.sensor_range
-        self._desired = (scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX
+        self._desired = ((scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX).tolist()
         reference = NavigationTask(scenario.heading_weights, scenario.shape).reference_heading
         formation_heading = complex(math.cos(reference), -math.sin(reference))
         speed, turn_rate = largest_speeds(params).tolist()
-        self._turn_rate = turn_rate
-        self._command_unit = np.array([1.0 / speed, 1.0 / turn_rate])
+        # Units of the table's real columns 6 to 9: turn rate, command (v, ω), pin force.
+        self._units = (1.0 / turn_rate, 1.0 / speed, 1.0 / turn_rate, 1.0 / FORCE_SCALE)
         self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
         # Where each part of Features.values starts and ends.
         self._table_end = self.n * ROBOT_FEATURES
@@ -132,7 +132,11 @@ class FeatureBuilder:
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state.
 
-        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}.
+        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}. The
+        rotations into F are numpy's complex products; what follows them (differences,
+        scalings by a real unit, the slots) is a few Python floats per robot, cheaper than
+        numpy calls at these sizes, and the whole of :attr:`Features.values` becomes one
+        array at the end.
 
         Args:
             simulation: the episode's simulation.
@@ -141,47 +145,30 @@ class FeatureBuilder:
         """
         n = self.n
         readout = simulation.world.readout
-        poses, velocities = readout.poses, readout.velocities
         true_points = simulation.true_points()
         x_c, y_c, psi = simulation.navigation.formation_pose(true_points).tolist()
         to_frame = complex(math.cos(psi), -math.sin(psi))
         # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
         vectors = np.empty((3, n), dtype=complex)
         np.subtract(true_points.view(complex)[:, 0], complex(x_c, y_c), out=vectors[0])
-        np.exp(1j * poses[:, 2], out=vectors[1])
-        np.matmul(velocities[:, :2], _AS_COMPLEX, out=vectors[2])
+        np.exp(1j * readout.poses[:, 2], out=vectors[1])
+        np.matmul(readout.velocities[:, :2], _AS_COMPLEX, out=vectors[2])
         vectors *= (to_frame * self._row_factors)[:, None]
-        values = np.empty(values_size(n, self.slots))
-        robots = values[: self._table_end].reshape(n, ROBOT_FEATURES)
-        # Columns (0, 1), (2, 3) and (4, 5) of the table, each pair seen as one complex number.
-        planar_columns = robots.view(complex)
-        planar_columns[:, 0] = (vectors[0] - self._desired) * (1.0 / ERROR_SCALE)
-        planar_columns[:, 1:3] = vectors[1:].T
-        robots[:, 6] = velocities[:, 2] * (1.0 / self._turn_rate)
-        if output is None:
-            robots[:, 7:9] = 0.0
-        else:
-            np.multiply(output.commands, self._command_unit, out=robots[:, 7:9])
-        pins = readout.pin_forces
-        if pins is None:
-            robots[:, 9] = 0.0
-        else:
-            np.multiply(pins, 1.0 / FORCE_SCALE, out=robots[:, 9])
-        # The slots, the goal block and the stage: Python floats, written in one assignment.
-        rest = self._slots(simulation.true_readings(), to_frame)
+        flat = self._table(vectors, readout, output)
+        flat += self._slots(simulation.true_readings(), to_frame)
         target = simulation.target
         if target is None:
-            rest += (0.0, 0.0, 0.0, 0.0)
+            flat += (0.0, 0.0, 0.0, 0.0)
         else:
             x, y, goal_psi = target.pose.tolist()
             along = (complex(x, y) - complex(x_c, y_c)) * to_frame / GOAL_SCALE
             heading_error = goal_psi - psi
-            rest += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
+            flat += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
-        rest.append(stage)
-        values[self._table_end :] = rest
+        flat.append(stage)
+        values = np.array(flat)
         return Features(
-            robots=robots,
+            robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
             positions=_planar(vectors[0]),
             robot_slots=values[self._table_end : self._team_start].reshape(n, self.slots, -1),
             team_slots=values[self._team_start : self._goal_start].reshape(self.slots, -1),
@@ -189,6 +176,39 @@ class FeatureBuilder:
             stage=stage,
             values=values,
         )
+
+    def _table(
+        self, vectors: np.ndarray, readout: Readout, output: ControlOutput | None
+    ) -> list[float]:
+        """The per-robot table, row after row, from the rows of ``vectors`` (already in F).
+
+        A complex number times a real unit is its two parts times the unit: the values of
+        numpy's complex product with a real scalar.
+        """
+        offsets, headings, velocities = vectors.tolist()
+        turn_rates = readout.velocities[:, 2].tolist()
+        commands = [(0.0, 0.0)] * self.n if output is None else output.commands.tolist()
+        pins = [0.0] * self.n if readout.pin_forces is None else readout.pin_forces.tolist()
+        turn_unit, speed_unit, rate_unit, force_unit = self._units
+        error_unit = 1.0 / ERROR_SCALE
+        table: list[float] = []
+        for offset, desired, heading, velocity, turn_rate, (speed, rate), pin in zip(
+            offsets, self._desired, headings, velocities, turn_rates, commands, pins, strict=True
+        ):
+            error = offset - desired
+            table += (
+                error.real * error_unit,
+                error.imag * error_unit,
+                heading.real,
+                heading.imag,
+                velocity.real,
+                velocity.imag,
+                turn_rate * turn_unit,
+                speed * speed_unit,
+                rate * rate_unit,
+                pin * force_unit,
+            )
+        return table
 
     def _slots(self, readings: SensorReadings, to_frame: complex) -> list[float]:
         """The k nearest readings of each robot, then of the centroid, as (n + 1) k slots.

@@ -118,3 +118,21 @@ def test_local_observations_see_the_others_relative_to_themselves():
     for index, agent in enumerate(env.agents):
         np.testing.assert_array_equal(observations[agent][:10], state[13 * index : 13 * index + 10])
         np.testing.assert_array_equal(observations[agent][-5:], state[-5:])
+
+
+def test_the_features_are_views_of_one_vector_the_observation_is_gathered_from():
+    env = TransportEnv(with_obstacle_ahead(), obstacle_slots=2)
+    env.reset(seed=0)
+    for _ in range(5):
+        observation = env.step(np.zeros(2 * N))[0]
+    features = env.core.features()
+    parts = (features.robots, features.robot_slots, features.team_slots, features.goal)
+    assert all(np.shares_memory(part, features.values) for part in parts)
+    flat = [part.ravel() for part in parts]
+    np.testing.assert_array_equal(features.values, np.concatenate([*flat, [features.stage]]))
+    assert features.robot_slots[:, 0, 2].max() > 0.0  # the obstacle is in the robots' slots
+    # The layout of hqp_env.envs.layouts, assembled by hand.
+    rows = np.hstack((features.robots, features.robot_slots[:, 0]))
+    expected = [rows.ravel(), features.team_slots.ravel(), features.goal, [features.stage]]
+    bounded = np.clip(np.concatenate(expected), -OBSERVATION_LIMIT, OBSERVATION_LIMIT)
+    np.testing.assert_array_equal(observation, bounded.astype(np.float32))
