@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -55,9 +56,8 @@ class Target:
     is_goal: bool
 
 
-@dataclass(frozen=True)
-class PeriodRecord:
-    """What one control period showed.
+class PeriodRecord(NamedTuple):
+    """What one control period showed (a named tuple: cheap to build, once per period).
 
     Attributes:
         time: time at the start of the period [s].

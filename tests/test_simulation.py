@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hqp_env.controller import Stage
+from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import builtin_scenario
 from hqp_env.simulation import TransportSimulation
 
@@ -148,3 +149,23 @@ def test_a_settle_time_holds_the_last_goal_after_it_is_reached():
 def test_a_negative_settle_time_is_rejected():
     with pytest.raises(ValueError, match="settle_time"):
         TransportSimulation(_square(), settle_time=-1.0)
+
+
+def test_the_true_points_are_the_readouts_offset_points_computed_once_per_state():
+    simulation = TransportSimulation(_square())
+    length = simulation.params.offset_length
+    points = simulation.true_points()
+    np.testing.assert_array_equal(points, offset_points(simulation.world.readout.poses, length))
+    assert simulation.true_points() is points and not points.flags.writeable
+    simulation.advance()
+    moved = simulation.true_points()
+    assert moved is not points
+    np.testing.assert_array_equal(moved, offset_points(simulation.world.readout.poses, length))
+
+
+def test_a_goal_at_the_right_place_but_the_wrong_heading_is_not_reached():
+    simulation = TransportSimulation(_square([[0.0, 0.0, 0.3]]))  # sim1 starts at (0, 0, 0)
+    record = simulation.advance()
+    assert math.hypot(*record.navigation_error[:2]) < simulation.position_tolerance
+    assert record.goal_reached is False  # a plain bool, as every record field and env info
+    assert simulation.target is simulation.targets[0]

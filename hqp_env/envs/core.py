@@ -33,7 +33,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput
+from hqp_env.controller import ControlOutput, Stage
 from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
 from hqp_env.envs.observation import FeatureBuilder, Features
@@ -50,6 +50,7 @@ from hqp_env.simulation import TransportSimulation
 __all__ = ["StepOutcome", "TransportCore"]
 
 _NOISE_SEED_BOUND = 2**63 - 1
+_STAGE_NAMES = {stage: stage.value for stage in Stage}  # a dict look-up: cheaper than .value
 
 
 class StepOutcome(NamedTuple):
@@ -158,7 +159,7 @@ class TransportCore:
         self._features = None
         self.finished = False
         return {
-            "stage": self.output.stage.value,
+            "stage": _STAGE_NAMES[self.output.stage],
             "formation_error": start_error,
             "time": simulation.time,
             "scenario": scenario.name,
@@ -214,18 +215,18 @@ class TransportCore:
         elif not succeeded:
             self._distance = self._target_distance(simulation.true_points())
         self._features = None
-        info: dict[str, Any] = dict(terms)
-        info.update(
-            cost=1.0 if collided or breach else 0.0,
-            is_success=succeeded,
-            collided=collided,
-            formation_breach=breach,
-            formation_error=error_norm,
-            stage=output.stage.value,
-            goals_reached=self._goals_reached,
-            fallback=output.fallback or track_failed,
-            time=readout.time,
-        )
+        info: dict[str, Any] = {
+            **terms,
+            "cost": 1.0 if collided or breach else 0.0,
+            "is_success": succeeded,
+            "collided": collided,
+            "formation_breach": breach,
+            "formation_error": error_norm,
+            "stage": _STAGE_NAMES[output.stage],
+            "goals_reached": self._goals_reached,
+            "fallback": output.fallback or track_failed,
+            "time": readout.time,
+        }
         return StepOutcome(float(sum(terms.values())), terminated, truncated, info)
 
     def features(self) -> Features:
