@@ -166,7 +166,7 @@ class FeatureBuilder:
             flat += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
         flat.append(stage)
-        values = np.array(flat)
+        values = np.fromiter(flat, np.float64, len(flat))  # np.array(flat)'s values, faster
         return Features(
             robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
             positions=_planar(vectors[0]),
