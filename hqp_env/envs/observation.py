@@ -126,8 +126,7 @@ class FeatureBuilder:
         self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
         # Where each part of Features.values starts and ends.
         self._table_end = self.n * ROBOT_FEATURES
-        self._team_start = self._table_end + self.n * slots * SLOT_SIZE
-        self._goal_start = self._team_start + slots * SLOT_SIZE
+        self._goal_start = self._table_end + (self.n + 1) * slots * SLOT_SIZE
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state.
@@ -150,7 +149,8 @@ class FeatureBuilder:
         to_frame = complex(math.cos(psi), -math.sin(psi))
         # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
         vectors = np.empty((3, n), dtype=complex)
-        np.subtract(true_points.view(complex)[:, 0], complex(x_c, y_c), out=vectors[0])
+        points = true_points.view(complex)[:, 0]  # the rows (x, y) as x + iy
+        np.subtract(points, complex(x_c, y_c), out=vectors[0])
         np.exp(1j * readout.poses[:, 2], out=vectors[1])
         np.matmul(readout.velocities[:, :2], _AS_COMPLEX, out=vectors[2])
         vectors *= (to_frame * self._row_factors)[:, None]
@@ -167,11 +167,12 @@ class FeatureBuilder:
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
         flat.append(stage)
         values = np.fromiter(flat, np.float64, len(flat))  # np.array(flat)'s values, faster
+        slots = values[self._table_end : self._goal_start].reshape(n + 1, self.slots, SLOT_SIZE)
         return Features(
             robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
             positions=_planar(vectors[0]),
-            robot_slots=values[self._table_end : self._team_start].reshape(n, self.slots, -1),
-            team_slots=values[self._team_start : self._goal_start].reshape(self.slots, -1),
+            robot_slots=slots[:n],
+            team_slots=slots[n],
             goal=values[self._goal_start : -1],
             stage=stage,
             values=values,
@@ -218,13 +219,13 @@ class FeatureBuilder:
         """
         flat = [0.0] * ((self.n + 1) * self.slots * SLOT_SIZE)
         filled = [0] * (self.n + 1)
-        for proximity, owner in ((readings.individual, None), (readings.team, self.n)):
+        for proximity, query_point in ((readings.individual, None), (readings.team, self.n)):
             distances = proximity.distances.tolist()
             count = len(distances)
             if not count:
                 continue
             normals = proximity.normals.tolist()
-            owners = [owner] * count if proximity.owners is None else proximity.owners.tolist()
+            owners = proximity.owners.tolist() if query_point is None else [query_point] * count
             # Nearest first; each query point's first k in that order are its k nearest.
             for index in sorted(range(count), key=distances.__getitem__):
                 query = owners[index]
