@@ -95,23 +95,39 @@ def others_index(n: int) -> np.ndarray:
     return (np.arange(n)[:, None] + np.arange(1, n)[None, :]) % n
 
 
-def local_observations(features: Features, others: np.ndarray) -> np.ndarray:
+@cache
+def _local_index(n: int, slots: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The local layout in :attr:`Features.values`.
+
+    Returns:
+        Where each local entry of each robot is in the values, (n, size), the relative
+        positions' entries being placeholders; the other robots (:func:`others_index`); and
+        the columns of the relative positions, (2 (n - 1),).
+    """
+    others = others_index(n)
+    table = np.arange(n * ROBOT_FEATURES).reshape(n, ROBOT_FEATURES)
+    own_slots = n * ROBOT_FEATURES + np.arange(n * slots * SLOT_SIZE).reshape(n, -1)
+    neighbours = np.zeros((n, n - 1, 4), dtype=np.intp)
+    neighbours[:, :, 2:4] = table[others, 0:2]  # the others' offset-point errors
+    size = values_size(n, slots)
+    goal_and_stage = np.broadcast_to(np.arange(size - 5, size), (n, 5))
+    index = np.hstack((table, own_slots, neighbours.reshape(n, -1), goal_and_stage))
+    start = ROBOT_FEATURES + SLOT_SIZE * slots
+    columns = start + (4 * np.arange(n - 1)[:, None] + np.arange(2)).ravel()
+    for array in (index, others, columns):
+        array.setflags(write=False)
+    return index, others, columns
+
+
+def local_observations(features: Features) -> np.ndarray:
     """Every robot's local observation (module table), one row each, float32 (n, size).
 
-    Args:
-        features: the features of the state.
-        others: :func:`others_index` of the team.
+    Gathered from :attr:`Features.values` in one indexing, then the relative positions.
     """
     n, slots = features.robots.shape[0], features.team_slots.shape[0]
-    rows = np.empty((n, local_size(n, slots)))
-    own_end = ROBOT_FEATURES + SLOT_SIZE * slots
-    rows[:, :ROBOT_FEATURES] = features.robots
-    rows[:, ROBOT_FEATURES:own_end] = features.robot_slots.reshape(n, -1)
+    index, others, columns = _local_index(n, slots)
+    rows = features.values[index]
     positions = features.positions
-    neighbours = np.empty((n, n - 1, 4))
-    neighbours[:, :, 0:2] = (positions[others] - positions[:, None]) / TEAM_SCALE
-    neighbours[:, :, 2:4] = features.robots[others, 0:2]
-    rows[:, own_end:-5] = neighbours.reshape(n, -1)
-    rows[:, -5:-1] = features.goal
-    rows[:, -1] = features.stage
+    relative = (positions[others] - positions[:, None]) / TEAM_SCALE
+    rows[:, columns] = relative.reshape(n, -1)
     return _bounded(rows)

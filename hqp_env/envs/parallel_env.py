@@ -18,7 +18,6 @@ from hqp_env.envs.layouts import (
     centralised_size,
     local_observations,
     local_size,
-    others_index,
 )
 from hqp_env.envs.observation import OBSERVATION_LIMIT
 from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
@@ -109,7 +108,6 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         self.state_space = spaces.Box(
             -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
         )
-        self._others = others_index(n)
         self._np_random: np.random.Generator | None = None
 
     @property
@@ -191,5 +189,5 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         self._renderer.close()
 
     def _observations(self) -> dict[str, np.ndarray]:
-        rows = local_observations(self._core.features(), self._others)
+        rows = local_observations(self._core.features())
         return dict(zip(self.possible_agents, rows, strict=True))
