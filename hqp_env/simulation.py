@@ -277,7 +277,7 @@ class TransportSimulation:
     def _reached(self, stage: Stage, target: Target, navigation_error: np.ndarray) -> bool:
         if stage is not Stage.CARRYING:
             return False
-        x, y, heading = navigation_error.tolist()  # Python floats: cheaper than numpy scalars
+        x, y, heading = navigation_error.tolist()  # Python floats: plain bools, and cheaper
         distance = math.hypot(x, y)
         if not target.is_goal:
             return distance < self.waypoint_tolerance
