@@ -222,7 +222,8 @@ class TransportSimulation:
             if self._noisy
             else world.readout.poses
         )
-        readings = world.sense(self.scenario.sensor_range, poses=seen)
+        # Without noise the world senses from its own poses, which it need not check again.
+        readings = world.sense(self.scenario.sensor_range, poses=seen if self._noisy else None)
         output = self.controller.step(seen, target.pose, readings.individual, readings.team)
         if output.stage is Stage.CARRYING and not world.payload_mounted:
             self._mount()
