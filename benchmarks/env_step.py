@@ -8,10 +8,10 @@ mean time per step split into:
 
 - world: :meth:`hqp_env.world.World.step` (the physics of one control period);
 - controller: :meth:`hqp_env.TransportController.step` (the HQP);
-- sensing: :meth:`hqp_env.world.World.sense`, every call: the controller's readings (from
-  the noisy poses), and with localisation noise (``experiment``) the observation's from the
-  true poses; without noise (``sim2``) the observation reuses the controller's readings
-  (column ``senses``: calls per step);
+- sensing: :meth:`hqp_env.world.World.sense`, every call (column ``senses``: calls per
+  step): the controller's readings from the poses it sees, and with localisation noise
+  (``experiment``) the observation's from the true poses; without noise (``sim2``) the
+  observation reuses the controller's readings, one call a step;
 - simulation: the rest of :meth:`~hqp_env.simulation.TransportSimulation.control` and
   :meth:`~hqp_env.simulation.TransportSimulation.advance` (noise, true errors, targets);
 - env layer: the rest, what :mod:`hqp_env.envs` adds (action, reward, termination,
