@@ -30,6 +30,8 @@ stage                1         1 in S2, 0 in S1
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from hqp_env.envs.observation import (
@@ -38,6 +40,7 @@ from hqp_env.envs.observation import (
     SLOT_SIZE,
     TEAM_SCALE,
     Features,
+    values_size,
 )
 
 __all__ = [
@@ -62,25 +65,29 @@ def local_size(n: int, slots: int) -> int:
 def _bounded(vector: np.ndarray) -> np.ndarray:
     """``vector`` clipped in place to the observation bounds, as a new float32 array.
 
-    np.minimum and np.maximum with ``out`` give np.clip's values with less overhead.
+    np.maximum and np.minimum with ``out`` give np.clip's values with less overhead; the
+    float32 output makes the minimum's float64 values rounded once, as ``astype`` would.
     """
     np.maximum(vector, -OBSERVATION_LIMIT, out=vector)
-    np.minimum(vector, OBSERVATION_LIMIT, out=vector)
-    return vector.astype(np.float32)
+    return np.minimum(vector, OBSERVATION_LIMIT, out=np.empty(vector.shape, np.float32))
+
+
+@cache
+def _centralised_index(n: int, slots: int) -> np.ndarray:
+    """Where each centralised entry is in :attr:`Features.values`, (13 n + 3 k + 5,)."""
+    table = np.arange(n * ROBOT_FEATURES).reshape(n, ROBOT_FEATURES)
+    first_slots = n * ROBOT_FEATURES + slots * SLOT_SIZE * np.arange(n)[:, None]
+    robots = np.hstack((table, first_slots + np.arange(SLOT_SIZE)))
+    rest = np.arange(n * (ROBOT_FEATURES + slots * SLOT_SIZE), values_size(n, slots))
+    index = np.concatenate((robots.ravel(), rest))
+    index.setflags(write=False)
+    return index
 
 
 def centralised_observation(features: Features) -> np.ndarray:
     """The centralised observation (module table), float32."""
     n, slots = features.robots.shape[0], features.team_slots.shape[0]
-    vector = np.empty(centralised_size(n, slots))
-    robot_end = n * (ROBOT_FEATURES + SLOT_SIZE)
-    robots = vector[:robot_end].reshape(n, ROBOT_FEATURES + SLOT_SIZE)
-    robots[:, :ROBOT_FEATURES] = features.robots
-    robots[:, ROBOT_FEATURES:] = features.robot_slots[:, 0]
-    vector[robot_end:-5] = features.team_slots.ravel()
-    vector[-5:-1] = features.goal
-    vector[-1] = features.stage
-    return _bounded(vector)
+    return _bounded(features.values[_centralised_index(n, slots)])
 
 
 def others_index(n: int) -> np.ndarray:
@@ -88,23 +95,39 @@ def others_index(n: int) -> np.ndarray:
     return (np.arange(n)[:, None] + np.arange(1, n)[None, :]) % n
 
 
-def local_observations(features: Features, others: np.ndarray) -> np.ndarray:
+@cache
+def _local_index(n: int, slots: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The local layout in :attr:`Features.values`.
+
+    Returns:
+        Where each local entry of each robot is in the values, (n, size), the relative
+        positions' entries being placeholders; the other robots (:func:`others_index`); and
+        the columns of the relative positions, (2 (n - 1),).
+    """
+    others = others_index(n)
+    table = np.arange(n * ROBOT_FEATURES).reshape(n, ROBOT_FEATURES)
+    own_slots = n * ROBOT_FEATURES + np.arange(n * slots * SLOT_SIZE).reshape(n, -1)
+    neighbours = np.zeros((n, n - 1, 4), dtype=np.intp)
+    neighbours[:, :, 2:4] = table[others, 0:2]  # the others' offset-point errors
+    size = values_size(n, slots)
+    goal_and_stage = np.broadcast_to(np.arange(size - 5, size), (n, 5))
+    index = np.hstack((table, own_slots, neighbours.reshape(n, -1), goal_and_stage))
+    start = ROBOT_FEATURES + SLOT_SIZE * slots
+    columns = start + (4 * np.arange(n - 1)[:, None] + np.arange(2)).ravel()
+    for array in (index, others, columns):
+        array.setflags(write=False)
+    return index, others, columns
+
+
+def local_observations(features: Features) -> np.ndarray:
     """Every robot's local observation (module table), one row each, float32 (n, size).
 
-    Args:
-        features: the features of the state.
-        others: :func:`others_index` of the team.
+    Gathered from :attr:`Features.values` in one indexing, then the relative positions.
     """
     n, slots = features.robots.shape[0], features.team_slots.shape[0]
-    rows = np.empty((n, local_size(n, slots)))
-    own_end = ROBOT_FEATURES + SLOT_SIZE * slots
-    rows[:, :ROBOT_FEATURES] = features.robots
-    rows[:, ROBOT_FEATURES:own_end] = features.robot_slots.reshape(n, -1)
+    index, others, columns = _local_index(n, slots)
+    rows = features.values[index]
     positions = features.positions
-    neighbours = np.empty((n, n - 1, 4))
-    neighbours[:, :, 0:2] = (positions[others] - positions[:, None]) / TEAM_SCALE
-    neighbours[:, :, 2:4] = features.robots[others, 0:2]
-    rows[:, own_end:-5] = neighbours.reshape(n, -1)
-    rows[:, -5:-1] = features.goal
-    rows[:, -1] = features.stage
+    relative = (positions[others] - positions[:, None]) / TEAM_SCALE
+    rows[:, columns] = relative.reshape(n, -1)
     return _bounded(rows)

@@ -46,7 +46,8 @@ from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario
 from hqp_env.simulation import TransportSimulation
-from hqp_env.tasks import NavigationTask, Proximity
+from hqp_env.tasks import NavigationTask
+from hqp_env.world import Readout, SensorReadings
 
 __all__ = [
     "GOAL_SCALE",
@@ -56,6 +57,7 @@ __all__ = [
     "TEAM_SCALE",
     "FeatureBuilder",
     "Features",
+    "values_size",
 ]
 
 OBSERVATION_LIMIT = 10.0
@@ -82,6 +84,10 @@ class Features(NamedTuple):
         team_slots: obstacle slots from the centroid, (k, 3).
         goal: the goal block, (4,).
         stage: 1.0 in S2, 0.0 in S1.
+        values: ``robots``, ``robot_slots``, ``team_slots``, ``goal`` and ``stage`` flat and
+            in that order, (10 n + 3 k (n + 1) + 5,): the arrays above are views of it, so
+            that an observation is gathered from it in one indexing
+            (:func:`values_size`).
     """
 
     robots: np.ndarray
@@ -90,6 +96,12 @@ class Features(NamedTuple):
     team_slots: np.ndarray
     goal: np.ndarray
     stage: float
+    values: np.ndarray
+
+
+def values_size(n: int, slots: int) -> int:
+    """Length of :attr:`Features.values` for n robots and k slots."""
+    return n * ROBOT_FEATURES + (n + 1) * slots * SLOT_SIZE + 5
 
 
 class FeatureBuilder:
@@ -104,20 +116,26 @@ class FeatureBuilder:
         params = scenario.params
         self.n = scenario.n
         self.slots = slots
-        self._offset = params.offset_length
         self._range = scenario.sensor_range
-        self._desired = (scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX
+        self._desired = ((scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX).tolist()
         reference = NavigationTask(scenario.heading_weights, scenario.shape).reference_heading
         formation_heading = complex(math.cos(reference), -math.sin(reference))
         speed, turn_rate = largest_speeds(params).tolist()
-        self._turn_rate = turn_rate
-        self._command_unit = np.array([1.0 / speed, 1.0 / turn_rate])
+        # Units of the table's real columns 6 to 9: turn rate, command (v, ω), pin force.
+        self._units = (1.0 / turn_rate, 1.0 / speed, 1.0 / turn_rate, 1.0 / FORCE_SCALE)
         self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
+        # Where each part of Features.values starts and ends.
+        self._table_end = self.n * ROBOT_FEATURES
+        self._goal_start = self._table_end + (self.n + 1) * slots * SLOT_SIZE
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state.
 
-        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}.
+        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}. The
+        rotations into F are numpy's complex products; what follows them (differences,
+        scalings by a real unit, the slots) is a few Python floats per robot, cheaper than
+        numpy calls at these sizes, and the whole of :attr:`Features.values` becomes one
+        array at the end.
 
         Args:
             simulation: the episode's simulation.
@@ -126,78 +144,101 @@ class FeatureBuilder:
         """
         n = self.n
         readout = simulation.world.readout
-        poses, velocities = readout.poses, readout.velocities
+        true_points = simulation.true_points()
+        x_c, y_c, psi = simulation.navigation.formation_pose(true_points).tolist()
+        to_frame = complex(math.cos(psi), -math.sin(psi))
         # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
         vectors = np.empty((3, n), dtype=complex)
-        heading = np.exp(1j * poses[:, 2], out=vectors[1])
-        points = poses[:, :2] @ _AS_COMPLEX + self._offset * heading
-        x_c, y_c, psi = simulation.navigation.formation_pose(_planar(points)).tolist()
-        to_frame = complex(math.cos(psi), -math.sin(psi))
+        points = true_points.view(complex)[:, 0]  # the rows (x, y) as x + iy
         np.subtract(points, complex(x_c, y_c), out=vectors[0])
-        np.matmul(velocities[:, :2], _AS_COMPLEX, out=vectors[2])
+        np.exp(1j * readout.poses[:, 2], out=vectors[1])
+        np.matmul(readout.velocities[:, :2], _AS_COMPLEX, out=vectors[2])
         vectors *= (to_frame * self._row_factors)[:, None]
-        robots = np.empty((n, ROBOT_FEATURES))
-        # Columns (0, 1), (2, 3) and (4, 5) of the table, each pair seen as one complex number.
-        planar_columns = robots.view(complex)
-        planar_columns[:, 0] = (vectors[0] - self._desired) * (1.0 / ERROR_SCALE)
-        planar_columns[:, 1:3] = vectors[1:].T
-        robots[:, 6] = velocities[:, 2] * (1.0 / self._turn_rate)
-        if output is None:
-            robots[:, 7:9] = 0.0
-        else:
-            np.multiply(output.commands, self._command_unit, out=robots[:, 7:9])
-        pins = readout.pin_forces
-        if pins is None:
-            robots[:, 9] = 0.0
-        else:
-            np.multiply(pins, 1.0 / FORCE_SCALE, out=robots[:, 9])
-        readings = simulation.true_readings()
+        flat = self._table(vectors, readout, output)
+        flat += self._slots(simulation.true_readings(), to_frame)
         target = simulation.target
         if target is None:
-            goal = np.zeros(4)
+            flat += (0.0, 0.0, 0.0, 0.0)
         else:
             x, y, goal_psi = target.pose.tolist()
             along = (complex(x, y) - complex(x_c, y_c)) * to_frame / GOAL_SCALE
             heading_error = goal_psi - psi
-            goal = np.array(
-                (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
-            )
+            flat += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
+        flat.append(stage)
+        values = np.fromiter(flat, np.float64, len(flat))  # np.array(flat)'s values, faster
+        slots = values[self._table_end : self._goal_start].reshape(n + 1, self.slots, SLOT_SIZE)
         return Features(
-            robots=robots,
+            robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
             positions=_planar(vectors[0]),
-            robot_slots=self._slots(readings.individual, n, to_frame),
-            team_slots=self._slots(readings.team, 1, to_frame)[0],
-            goal=goal,
+            robot_slots=slots[:n],
+            team_slots=slots[n],
+            goal=values[self._goal_start : -1],
             stage=stage,
+            values=values,
         )
 
-    def _slots(self, readings: Proximity, groups: int, to_frame: complex) -> np.ndarray:
-        """The k nearest readings of each query point as slots, (groups, k, 3).
+    def _table(
+        self, vectors: np.ndarray, readout: Readout, output: ControlOutput | None
+    ) -> list[float]:
+        """The per-robot table, row after row, from the rows of ``vectors`` (already in F).
 
-        A handful of readings per step: plain Python on their lists is cheaper than numpy,
-        and the slots are filled in a flat list that becomes one array at the end.
+        A complex number times a real unit is its two parts times the unit: the values of
+        numpy's complex product with a real scalar.
         """
-        distances = readings.distances.tolist()
-        count = len(distances)
-        flat = [0.0] * (groups * self.slots * SLOT_SIZE)
-        if count:
-            normals = readings.normals.tolist()
-            owners = [0] * count if readings.owners is None else readings.owners.tolist()
-            filled = [0] * groups
+        offsets, headings, velocities = vectors.tolist()
+        turn_rates = readout.velocities[:, 2].tolist()
+        commands = [(0.0, 0.0)] * self.n if output is None else output.commands.tolist()
+        pins = [0.0] * self.n if readout.pin_forces is None else readout.pin_forces.tolist()
+        turn_unit, speed_unit, rate_unit, force_unit = self._units
+        error_unit = 1.0 / ERROR_SCALE
+        table: list[float] = []
+        for offset, desired, heading, velocity, turn_rate, (speed, rate), pin in zip(
+            offsets, self._desired, headings, velocities, turn_rates, commands, pins, strict=True
+        ):
+            error = offset - desired
+            table += (
+                error.real * error_unit,
+                error.imag * error_unit,
+                heading.real,
+                heading.imag,
+                velocity.real,
+                velocity.imag,
+                turn_rate * turn_unit,
+                speed * speed_unit,
+                rate * rate_unit,
+                pin * force_unit,
+            )
+        return table
+
+    def _slots(self, readings: SensorReadings, to_frame: complex) -> list[float]:
+        """The k nearest readings of each robot, then of the centroid, as (n + 1) k slots.
+
+        A handful of readings per step: plain Python on their lists is cheaper than numpy.
+        The centroid's readings are those of a query point n after the robots' 0 to n - 1.
+        """
+        flat = [0.0] * ((self.n + 1) * self.slots * SLOT_SIZE)
+        filled = [0] * (self.n + 1)
+        for proximity, query_point in ((readings.individual, None), (readings.team, self.n)):
+            distances = proximity.distances.tolist()
+            count = len(distances)
+            if not count:
+                continue
+            normals = proximity.normals.tolist()
+            owners = proximity.owners.tolist() if query_point is None else [query_point] * count
             # Nearest first; each query point's first k in that order are its k nearest.
             for index in sorted(range(count), key=distances.__getitem__):
-                owner = owners[index]
-                rank = filled[owner]
+                query = owners[index]
+                rank = filled[query]
                 if rank == self.slots:
                     continue
-                filled[owner] = rank + 1
-                proximity = 1.0 - distances[index] / self._range
+                filled[query] = rank + 1
+                nearness = 1.0 - distances[index] / self._range
                 normal_x, normal_y = normals[index]
-                towards = complex(-normal_x, -normal_y) * to_frame * proximity
-                start = (owner * self.slots + rank) * SLOT_SIZE
-                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, proximity)
-        return np.array(flat).reshape(groups, self.slots, SLOT_SIZE)
+                towards = complex(-normal_x, -normal_y) * to_frame * nearness
+                start = (query * self.slots + rank) * SLOT_SIZE
+                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, nearness)
+        return flat
 
 
 def _planar(values: np.ndarray) -> np.ndarray:
