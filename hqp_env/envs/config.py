@@ -123,6 +123,12 @@ class EpisodeConfig:
             a breach is mostly an S1 event.
         terminate_on_collision: end the episode at the first contact (robot or payload with
             an obstacle, robot with robot); otherwise only penalise it.
+        planner: track the waypoints of :func:`~hqp_env.planning.plan_waypoints` before each
+            goal (the corners of a path around the obstacles, as ``python -m
+            baselines.evaluate --planner on`` does); planned once for a fixed scenario, per
+            reset for ``"random"``. The observation's goal block and the progress reward then
+            refer to the tracked target, the next waypoint while there is one (its heading
+            the goal's). Off by default.
     """
 
     start: Literal["carrying", "mission"] = "carrying"
@@ -133,6 +139,7 @@ class EpisodeConfig:
     obstacle_slots: int = 3
     formation_limit: float = 0.25
     terminate_on_collision: bool = True
+    planner: bool = False
 
     def __post_init__(self) -> None:
         if self.start not in START_MODES:
@@ -163,10 +170,9 @@ class EpisodeConfig:
         object.__setattr__(
             self, "formation_limit", _positive(self.formation_limit, "formation_limit", "m")
         )
-        if not isinstance(self.terminate_on_collision, bool):
-            raise ValueError(
-                f"terminate_on_collision must be True or False, got {self.terminate_on_collision!r}"
-            )
+        for name in ("terminate_on_collision", "planner"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
 
 def check_for_params(episode: EpisodeConfig, params: ControllerParams) -> None:

@@ -98,7 +98,9 @@ class TransportCore:
         self.action_mode = action_mode
         self.episode = episode
         self.weights = weights
-        self.source = ScenarioSource(scenario, episode.start, plant, episode.n_robots)
+        self.source = ScenarioSource(
+            scenario, episode.start, plant, episode.n_robots, episode.planner
+        )
         check_for_params(episode, self.source.params)
         self.n = self.source.n
         self._current: TransportSimulation | None = None
@@ -134,9 +136,11 @@ class TransportCore:
         Returns:
             The reset info: stage, true formation error [m], time [s] and scenario name.
         """
-        scenario = self.source.draw(rng)
+        scenario, waypoints = self.source.draw(rng)
         noise = np.random.default_rng(int(rng.integers(_NOISE_SEED_BOUND)))
-        simulation = TransportSimulation(scenario, dt=self.episode.dt, rng=noise)
+        simulation = TransportSimulation(
+            scenario, dt=self.episode.dt, rng=noise, waypoints=waypoints
+        )
         self._current = simulation
         if scenario is not self._builder_scenario:  # a new (random) scenario, or the first
             self._builder = FeatureBuilder(scenario, self.episode.obstacle_slots)

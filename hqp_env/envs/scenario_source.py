@@ -4,7 +4,8 @@ Preparing applies the episode options to a scenario with
 :meth:`~hqp_env.scenarios.Scenario.with_changes` (each change validated): first the
 controller settings (the ``controller`` keyword and the noise rule below), then the
 ``carrying`` start (robots placed in the exact desired shape, payload mounted) and the plant
-options (disturbances and localisation noise) together.
+options (disturbances and localisation noise) together. With the ``planner`` keyword the
+prepared scenario then gets the waypoints of :func:`~hqp_env.planning.plan_waypoints`.
 
 **Noise and the S1/S2 switch.** The controller switches stages on the formation error it
 sees, ||d - d*|| of the noisy offset points. With independent position noise of standard
@@ -27,19 +28,26 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from hqp_env.envs.config import PlantOptions
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
+from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Noise, Scenario, random_scenario, resolve_scenario
 from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.tasks import NavigationTask
 from hqp_env.world import Disturbances
 
-__all__ = ["DEFAULT_RANDOM_ROBOTS", "ScenarioSource", "carrying_start", "noise_thresholds"]
+__all__ = [
+    "DEFAULT_RANDOM_ROBOTS",
+    "EpisodeScenario",
+    "ScenarioSource",
+    "carrying_start",
+    "noise_thresholds",
+]
 
 _NOISE_FIELDS = {"position_noise": "position_std", "heading_noise": "heading_std"}
 _SEED_BOUND = 2**31 - 1
@@ -145,6 +153,31 @@ def _prepared(scenario: Scenario, start: str, plant: PlantOptions) -> Scenario:
     return scenario.with_changes(**changes) if changes else scenario
 
 
+def _planned(scenario: Scenario) -> list[np.ndarray]:
+    """The planner's waypoints of a prepared scenario, one (k_i, 2) array per goal [m].
+
+    Raises:
+        ValueError: for a leg without a path (the message names the scenario and the goal).
+    """
+    try:
+        return plan_waypoints(scenario)
+    except ValueError as error:
+        raise ValueError(f"planner keyword: {error}") from error
+
+
+class EpisodeScenario(NamedTuple):
+    """The scenario of an episode and the waypoints its simulation tracks.
+
+    Attributes:
+        scenario: the prepared scenario.
+        waypoints: per goal, the (k_i, 2) positions [m] to pass before it (for
+            :class:`~hqp_env.simulation.TransportSimulation`); ``None`` without the planner.
+    """
+
+    scenario: Scenario
+    waypoints: list[np.ndarray] | None
+
+
 class ScenarioSource:
     """Where episodes get their scenario from.
 
@@ -156,6 +189,9 @@ class ScenarioSource:
         plant: disturbances, noise and controller settings to apply.
         n_robots: robot count of random scenarios (``None``: ``DEFAULT_RANDOM_ROBOTS``);
             for a fixed scenario ``None`` or its own count.
+        planner: give every episode the waypoints of
+            :func:`~hqp_env.planning.plan_waypoints` (planned once for a fixed scenario, per
+            draw for random ones).
 
     Attributes:
         n: the robot count of every episode.
@@ -163,8 +199,9 @@ class ScenarioSource:
             are the defaults with the ``controller`` keyword's overrides).
 
     Raises:
-        ValueError: for a scenario that cannot be resolved or prepared, or an ``n_robots``
-            that differs from a fixed scenario's robot count.
+        ValueError: for a scenario that cannot be resolved or prepared, an ``n_robots``
+            that differs from a fixed scenario's robot count, or (with the planner) a fixed
+            scenario with a leg that has no path.
     """
 
     def __init__(
@@ -173,9 +210,11 @@ class ScenarioSource:
         start: str,
         plant: PlantOptions,
         n_robots: int | None,
+        planner: bool = False,
     ) -> None:
         self._start = start
         self._plant = plant
+        self._planner = planner
         self._random = isinstance(spec, str) and spec == "random"
         if self._random:
             self._fixed = None
@@ -185,19 +224,28 @@ class ScenarioSource:
             except (TypeError, ValueError) as error:
                 raise ValueError(f"controller keyword: {error}") from error
             return
-        self._fixed = _prepared(resolve_scenario(spec), start, plant)
-        self.n = self._fixed.n
-        self.params = self._fixed.params
+        fixed = _prepared(resolve_scenario(spec), start, plant)
+        self.n = fixed.n
+        self.params = fixed.params
         if n_robots is not None and n_robots != self.n:
             raise ValueError(
-                f"n_robots={n_robots} but the scenario {self._fixed.name!r} has {self.n} "
+                f"n_robots={n_robots} but the scenario {fixed.name!r} has {self.n} "
                 "robots; n_robots only sets the robot count of scenario='random' (leave it out "
                 "or give the scenario's count)"
             )
+        self._fixed = self._with_waypoints(fixed)
 
-    def draw(self, rng: np.random.Generator) -> Scenario:
-        """The scenario of the next episode (the same one unless ``spec`` is ``"random"``)."""
+    def draw(self, rng: np.random.Generator) -> EpisodeScenario:
+        """The next episode's scenario (the same one unless ``spec`` is ``"random"``).
+
+        Raises:
+            ValueError: with the planner, for a random scenario with a leg that has no path.
+        """
         if self._fixed is not None:
             return self._fixed
         seed = int(rng.integers(_SEED_BOUND))
-        return _prepared(random_scenario(seed, n_robots=self.n), self._start, self._plant)
+        scenario = _prepared(random_scenario(seed, n_robots=self.n), self._start, self._plant)
+        return self._with_waypoints(scenario)
+
+    def _with_waypoints(self, scenario: Scenario) -> EpisodeScenario:
+        return EpisodeScenario(scenario, _planned(scenario) if self._planner else None)

@@ -79,8 +79,9 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
     | 13n + 3k + 4 | 1 | stage: 1 in S2 (carrying), 0 in S1 (forming) | - |
 
     d is an obstacle's signed distance, ρ the sensor range; an empty slot is (0, 0, 0). The
-    state is the true one; only the HQP's command is computed from the noisy poses the
-    controller sees. See :mod:`hqp_env.envs.observation`.
+    target t is the goal being tracked, or with ``planner=True`` the waypoint before it
+    (heading ψ_t the goal's). The state is the true one; only the HQP's command is computed
+    from the noisy poses the controller sees. See :mod:`hqp_env.envs.observation`.
 
     ## Rewards
 
@@ -127,7 +128,10 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
       ``action_scale`` (a pair, at most 10 times (v_max, ω_max)), ``n_robots`` (only for
       ``"random"``, default 4; with a fixed scenario it must equal the scenario's count),
       ``dt`` (0.05 s, at most 0.5 s), ``time_limit``, ``obstacle_slots`` (3),
-      ``formation_limit`` (0.25 m), ``terminate_on_collision``.
+      ``formation_limit`` (0.25 m), ``terminate_on_collision``, ``planner`` (off; on: the
+      team tracks the waypoints of :func:`~hqp_env.planning.plan_waypoints` before each
+      goal, as ``python -m baselines.evaluate --planner on``; planned once for a fixed
+      scenario, per reset for ``"random"``; a leg without a path is a ``ValueError``).
     - Plant keywords (:class:`~hqp_env.envs.config.PlantOptions`): ``disturbances``
       (``"scenario"`` or the ``"disturbed"`` plant preset: 0.3 s lag, wheel radii ±5 %,
       half the traction, no noise), ``actuator_lag`` [s],

@@ -74,7 +74,7 @@ def hqp_episode(env):
 def test_the_registered_disturbed_id_makes_the_hqp_alone_visibly_imperfect():
     # Its default scenario is noise-free sim2: on a noisy one the lag would filter the noise.
     disturbed = gym.make("hqp_env/TransportDisturbed-v0")
-    scenario = disturbed.unwrapped.core.source.draw(np.random.default_rng(0))
+    scenario = disturbed.unwrapped.core.source.draw(np.random.default_rng(0)).scenario
     assert scenario.name == "sim2" and scenario.noise == Noise()
     nominal_info, _, nominal_force, nominal_slip = hqp_episode(
         gym.make("hqp_env/Transport-v0", scenario="sim2")
@@ -197,6 +197,7 @@ def test_scenarios_come_from_names_files_objects_and_the_generator(tmp_path):
         ({"dt": 0}, "dt must be finite and > 0"),
         ({"formation_limit": float("nan")}, "formation_limit must be finite"),
         ({"terminate_on_collision": 1}, "terminate_on_collision must be True or False"),
+        ({"planner": "on"}, "planner must be True or False"),
         ({"scenario": "nowhere"}, "cannot resolve the scenario 'nowhere'"),
     ],
 )
