@@ -11,7 +11,6 @@ keywords into them and names any keyword it does not know.
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
@@ -25,6 +24,7 @@ from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import RewardWeights
 from hqp_env.params import ControllerParams
 from hqp_env.world import RobotSpec, World
+from hqp_env.world.specs import check_positive
 
 __all__ = [
     "ACTION_MODES",
@@ -80,14 +80,6 @@ def longest_period(params: ControllerParams, robot: RobotSpec | None = None) -> 
     k = spec.slip_stiffness
     substep = min(spec.mass / (2.0 * k), 2.0 * moment / (k * params.track_width**2))
     return _WORLD_SUBSTEPS * substep
-
-
-def _positive(value: object, name: str, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number [{unit}], got {value!r}")
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be finite and > 0 [{unit}], got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -153,8 +145,8 @@ class EpisodeConfig:
                     f"action_scale must be a pair (v [m/s], ω [rad/s]) or None, got {scale!r}"
                 )
             pair = (
-                _positive(scale[0], "action_scale[0]", "m/s"),
-                _positive(scale[1], "action_scale[1]", "rad/s"),
+                check_positive(scale[0], "action_scale[0]", unit="m/s"),
+                check_positive(scale[1], "action_scale[1]", unit="rad/s"),
             )
             object.__setattr__(self, "action_scale", pair)
         for name, low in (("n_robots", 3), ("obstacle_slots", 1)):
@@ -164,12 +156,12 @@ class EpisodeConfig:
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
             object.__setattr__(self, name, int(value))
-        object.__setattr__(self, "dt", _positive(self.dt, "dt", "s"))
+        object.__setattr__(self, "dt", check_positive(self.dt, "dt", unit="s"))
         if self.time_limit is not None:
-            object.__setattr__(self, "time_limit", _positive(self.time_limit, "time_limit", "s"))
-        object.__setattr__(
-            self, "formation_limit", _positive(self.formation_limit, "formation_limit", "m")
-        )
+            limit = check_positive(self.time_limit, "time_limit", unit="s")
+            object.__setattr__(self, "time_limit", limit)
+        formation_limit = check_positive(self.formation_limit, "formation_limit", unit="m")
+        object.__setattr__(self, "formation_limit", formation_limit)
         for name in ("terminate_on_collision", "planner"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")

@@ -21,10 +21,11 @@ contact or a formation breach and 0 otherwise.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, fields
 
 import numpy as np
+
+from hqp_env.world.specs import check_spec_fields
 
 __all__ = [
     "ERROR_SCALE",
@@ -62,15 +63,10 @@ class RewardWeights:
     success_bonus: float = 10.0
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            valid = isinstance(value, numbers.Real) and not isinstance(value, bool)
-            if not (valid and math.isfinite(value) and value >= 0):
-                raise ValueError(
-                    f"{item.name} must be a finite number >= 0 (use 0 to drop the component), "
-                    f"got {value!r}"
-                )
-            object.__setattr__(self, item.name, float(value))
+        names = tuple(item.name for item in fields(self))
+        check_spec_fields(self, zero_allowed=names, hint="use 0 to drop the component")
+        for name in names:
+            object.__setattr__(self, name, float(getattr(self, name)))
 
 
 def navigation_distance(navigation_error: np.ndarray, heading_length: float) -> float:

@@ -144,6 +144,8 @@ def test_bad_world_settings(square_poses, kwargs, message):
         (lambda: RobotSpec(contact_friction=-0.1), "contact_friction must be finite and >= 0"),
         (lambda: PayloadSpec(margin=0.0), "PayloadSpec.margin must be finite and > 0"),
         (lambda: PayloadSpec(mass=-20.0), "PayloadSpec.mass"),
+        (lambda: PayloadSpec(mass=True), "PayloadSpec.mass must be a number, got True"),
+        (lambda: RobotSpec(width="0.57"), "RobotSpec.width must be a number, got '0.57'"),
     ],
 )
 def test_bad_specs(build, message):
