@@ -7,12 +7,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import EzPickle, seeding
+from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
 from hqp_env.envs.actions import checked_action
-from hqp_env.envs.config import split_options
-from hqp_env.envs.core import TransportCore
+from hqp_env.envs.adapter import CoreAdapter
 from hqp_env.envs.layouts import (
     centralised_observation,
     centralised_size,
@@ -20,13 +19,13 @@ from hqp_env.envs.layouts import (
     local_size,
 )
 from hqp_env.envs.observation import OBSERVATION_LIMIT
-from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES
 from hqp_env.scenarios import Scenario
 
 __all__ = ["TransportParallelEnv"]
 
 
-class TransportParallelEnv(ParallelEnv, EzPickle):
+class TransportParallelEnv(CoreAdapter, ParallelEnv):
     r"""The transport task of :class:`~hqp_env.envs.TransportEnv` with one agent per robot.
 
     ## Agents
@@ -88,15 +87,8 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
         render_height: int = 480,
         **options: Any,
     ) -> None:
-        EzPickle.__init__(
-            self, scenario, action_mode, render_mode, render_width, render_height, **options
-        )
-        episode, plant, weights = split_options(options)
-        self._core = TransportCore(scenario, action_mode, episode, plant, weights)
-        self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
-        self.metadata = instance_metadata(type(self).metadata, episode.dt)
-        self.render_mode = render_mode
-        n, slots = self._core.n, episode.obstacle_slots
+        super().__init__(scenario, action_mode, render_mode, render_width, render_height, **options)
+        n, slots = self._core.n, self._core.episode.obstacle_slots
         self.possible_agents = [f"robot_{index}" for index in range(n)]
         self.agents: list[str] = []
         self._observation_space = spaces.Box(
@@ -109,11 +101,6 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
             -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
         )
         self._np_random: np.random.Generator | None = None
-
-    @property
-    def core(self) -> TransportCore:
-        """The episode core (simulation, controller output, features)."""
-        return self._core
 
     def observation_space(self, agent: str) -> spaces.Box:
         """Every agent's observation space (class doc)."""
@@ -179,14 +166,6 @@ class TransportParallelEnv(ParallelEnv, EzPickle):
             RuntimeError: before the first :meth:`reset`.
         """
         return centralised_observation(self._core.features())
-
-    def render(self) -> np.ndarray | None:
-        """The current frame, (render_height, render_width, 3) uint8, in ``rgb_array`` mode."""
-        return self._renderer.render(self._core.simulation)
-
-    def close(self) -> None:
-        """Close the renderer's window, if any."""
-        self._renderer.close()
 
     def _observations(self) -> dict[str, np.ndarray]:
         rows = local_observations(self._core.features())

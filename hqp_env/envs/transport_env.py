@@ -8,20 +8,18 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import EzPickle
 
 from hqp_env.envs.actions import checked_action
-from hqp_env.envs.config import split_options
-from hqp_env.envs.core import TransportCore
+from hqp_env.envs.adapter import CoreAdapter
 from hqp_env.envs.layouts import centralised_observation, centralised_size
 from hqp_env.envs.observation import OBSERVATION_LIMIT
-from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES
 from hqp_env.scenarios import Scenario
 
 __all__ = ["TransportEnv"]
 
 
-class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
+class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     r"""n wheeled robots carry a pinned payload to its goals, the HQP controller in the loop.
 
     ## Description
@@ -175,24 +173,12 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
         render_height: int = 480,
         **options: Any,
     ) -> None:
-        EzPickle.__init__(
-            self, scenario, action_mode, render_mode, render_width, render_height, **options
-        )
-        episode, plant, weights = split_options(options)
-        self._core = TransportCore(scenario, action_mode, episode, plant, weights)
-        self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
-        self.metadata = instance_metadata(type(self).metadata, episode.dt)
-        self.render_mode = render_mode
-        n, slots = self._core.n, episode.obstacle_slots
+        super().__init__(scenario, action_mode, render_mode, render_width, render_height, **options)
+        n, slots = self._core.n, self._core.episode.obstacle_slots
         self.observation_space = spaces.Box(
             -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
         )
         self.action_space = spaces.Box(-1.0, 1.0, (2 * n,), np.float32)
-
-    @property
-    def core(self) -> TransportCore:
-        """The episode core (simulation, controller output, features)."""
-        return self._core
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -227,11 +213,3 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
             self.render()
         observation = centralised_observation(self._core.features())
         return observation, outcome.reward, outcome.terminated, outcome.truncated, outcome.info
-
-    def render(self) -> np.ndarray | None:
-        """The current frame, (render_height, render_width, 3) uint8, in ``rgb_array`` mode."""
-        return self._renderer.render(self._core.simulation)
-
-    def close(self) -> None:
-        """Close the renderer's window, if any."""
-        self._renderer.close()
