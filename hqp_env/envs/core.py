@@ -80,9 +80,10 @@ class TransportCore:
         weights: reward weights.
 
     Raises:
-        ValueError: for an unknown action mode, a scenario that cannot be prepared, an
-            ``n_robots`` that differs from a fixed scenario's count, or a ``dt`` or
-            ``action_scale`` too large for the scenario's robots.
+        ValueError: for an unknown action mode, a scenario that cannot be prepared (or, with
+            the planner, has a leg without a path), an ``n_robots`` that differs from a fixed
+            scenario's count, or a ``dt`` or ``action_scale`` too large for the scenario's
+            robots.
     """
 
     def __init__(
@@ -131,10 +132,14 @@ class TransportCore:
         """Start an episode; its scenario (if random) and its noise are drawn from ``rng``.
 
         The noise generator is ``default_rng(rng.integers(2**63 - 1))``, drawn after the
-        scenario (module doc).
+        scenario (module doc). With the planner, the simulation tracks the scenario's
+        waypoints (:class:`~hqp_env.envs.scenario_source.EpisodeScenario`).
 
         Returns:
             The reset info: stage, true formation error [m], time [s] and scenario name.
+
+        Raises:
+            ValueError: with the planner, for a random scenario with a leg without a path.
         """
         scenario, waypoints = self.source.draw(rng)
         noise = np.random.default_rng(int(rng.integers(_NOISE_SEED_BOUND)))

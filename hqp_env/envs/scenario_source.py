@@ -210,7 +210,7 @@ class ScenarioSource:
         start: str,
         plant: PlantOptions,
         n_robots: int | None,
-        planner: bool = False,
+        planner: bool,
     ) -> None:
         self._start = start
         self._plant = plant

@@ -186,7 +186,8 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
         """Start an episode (see Starting State); ``options`` must be empty.
 
         Raises:
-            ValueError: for any option (the episode's settings are constructor keywords).
+            ValueError: for any option (the episode's settings are constructor keywords);
+                with ``planner=True``, for a random scenario with a leg without a path.
         """
         super().reset(seed=seed)
         if options:
