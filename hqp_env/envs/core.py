@@ -80,9 +80,10 @@ class TransportCore:
         weights: reward weights.
 
     Raises:
-        ValueError: for an unknown action mode, a scenario that cannot be prepared, an
-            ``n_robots`` that differs from a fixed scenario's count, or a ``dt`` or
-            ``action_scale`` too large for the scenario's robots.
+        ValueError: for an unknown action mode, a scenario that cannot be prepared (or, with
+            the planner, has a leg without a path), an ``n_robots`` that differs from a fixed
+            scenario's count, or a ``dt`` or ``action_scale`` too large for the scenario's
+            robots.
     """
 
     def __init__(
@@ -98,7 +99,9 @@ class TransportCore:
         self.action_mode = action_mode
         self.episode = episode
         self.weights = weights
-        self.source = ScenarioSource(scenario, episode.start, plant, episode.n_robots)
+        self.source = ScenarioSource(
+            scenario, episode.start, plant, episode.n_robots, episode.planner
+        )
         check_for_params(episode, self.source.params)
         self.n = self.source.n
         self._current: TransportSimulation | None = None
@@ -129,14 +132,20 @@ class TransportCore:
         """Start an episode; its scenario (if random) and its noise are drawn from ``rng``.
 
         The noise generator is ``default_rng(rng.integers(2**63 - 1))``, drawn after the
-        scenario (module doc).
+        scenario (module doc). With the planner, the simulation tracks the scenario's
+        waypoints (:class:`~hqp_env.envs.scenario_source.EpisodeScenario`).
 
         Returns:
             The reset info: stage, true formation error [m], time [s] and scenario name.
+
+        Raises:
+            ValueError: with the planner, for a random scenario with a leg without a path.
         """
-        scenario = self.source.draw(rng)
+        scenario, waypoints = self.source.draw(rng)
         noise = np.random.default_rng(int(rng.integers(_NOISE_SEED_BOUND)))
-        simulation = TransportSimulation(scenario, dt=self.episode.dt, rng=noise)
+        simulation = TransportSimulation(
+            scenario, dt=self.episode.dt, rng=noise, waypoints=waypoints
+        )
         self._current = simulation
         if scenario is not self._builder_scenario:  # a new (random) scenario, or the first
             self._builder = FeatureBuilder(scenario, self.episode.obstacle_slots)

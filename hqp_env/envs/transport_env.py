@@ -8,20 +8,18 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import EzPickle
 
 from hqp_env.envs.actions import checked_action
-from hqp_env.envs.config import split_options
-from hqp_env.envs.core import TransportCore
+from hqp_env.envs.adapter import CoreAdapter
 from hqp_env.envs.layouts import centralised_observation, centralised_size
 from hqp_env.envs.observation import OBSERVATION_LIMIT
-from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES, EnvRenderer, instance_metadata
+from hqp_env.envs.rendering import RENDER_FPS, RENDER_MODES
 from hqp_env.scenarios import Scenario
 
 __all__ = ["TransportEnv"]
 
 
-class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
+class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     r"""n wheeled robots carry a pinned payload to its goals, the HQP controller in the loop.
 
     ## Description
@@ -79,8 +77,9 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
     | 13n + 3k + 4 | 1 | stage: 1 in S2 (carrying), 0 in S1 (forming) | - |
 
     d is an obstacle's signed distance, ρ the sensor range; an empty slot is (0, 0, 0). The
-    state is the true one; only the HQP's command is computed from the noisy poses the
-    controller sees. See :mod:`hqp_env.envs.observation`.
+    target t is the goal being tracked, or with ``planner=True`` the waypoint before it
+    (heading ψ_t the goal's). The state is the true one; only the HQP's command is computed
+    from the noisy poses the controller sees. See :mod:`hqp_env.envs.observation`.
 
     ## Rewards
 
@@ -127,7 +126,10 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
       ``action_scale`` (a pair, at most 10 times (v_max, ω_max)), ``n_robots`` (only for
       ``"random"``, default 4; with a fixed scenario it must equal the scenario's count),
       ``dt`` (0.05 s, at most 0.5 s), ``time_limit``, ``obstacle_slots`` (3),
-      ``formation_limit`` (0.25 m), ``terminate_on_collision``.
+      ``formation_limit`` (0.25 m), ``terminate_on_collision``, ``planner`` (off; on: the
+      team tracks the waypoints of :func:`~hqp_env.planning.plan_waypoints` before each
+      goal, as ``python -m baselines.evaluate --planner on``; planned once for a fixed
+      scenario, per reset for ``"random"``; a leg without a path is a ``ValueError``).
     - Plant keywords (:class:`~hqp_env.envs.config.PlantOptions`): ``disturbances``
       (``"scenario"`` or the ``"disturbed"`` plant preset: 0.3 s lag, wheel radii ±5 %,
       half the traction, no noise), ``actuator_lag`` [s],
@@ -171,24 +173,12 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
         render_height: int = 480,
         **options: Any,
     ) -> None:
-        EzPickle.__init__(
-            self, scenario, action_mode, render_mode, render_width, render_height, **options
-        )
-        episode, plant, weights = split_options(options)
-        self._core = TransportCore(scenario, action_mode, episode, plant, weights)
-        self._renderer = EnvRenderer(render_mode, 1.0 / episode.dt, render_width, render_height)
-        self.metadata = instance_metadata(type(self).metadata, episode.dt)
-        self.render_mode = render_mode
-        n, slots = self._core.n, episode.obstacle_slots
+        super().__init__(scenario, action_mode, render_mode, render_width, render_height, **options)
+        n, slots = self._core.n, self._core.episode.obstacle_slots
         self.observation_space = spaces.Box(
             -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
         )
         self.action_space = spaces.Box(-1.0, 1.0, (2 * n,), np.float32)
-
-    @property
-    def core(self) -> TransportCore:
-        """The episode core (simulation, controller output, features)."""
-        return self._core
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -196,7 +186,8 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
         """Start an episode (see Starting State); ``options`` must be empty.
 
         Raises:
-            ValueError: for any option (the episode's settings are constructor keywords).
+            ValueError: for any option (the episode's settings are constructor keywords);
+                with ``planner=True``, for a random scenario with a leg without a path.
         """
         super().reset(seed=seed)
         if options:
@@ -223,11 +214,3 @@ class TransportEnv(gym.Env[np.ndarray, np.ndarray], EzPickle):
             self.render()
         observation = centralised_observation(self._core.features())
         return observation, outcome.reward, outcome.terminated, outcome.truncated, outcome.info
-
-    def render(self) -> np.ndarray | None:
-        """The current frame, (render_height, render_width, 3) uint8, in ``rgb_array`` mode."""
-        return self._renderer.render(self._core.simulation)
-
-    def close(self) -> None:
-        """Close the renderer's window, if any."""
-        self._renderer.close()
