@@ -7,12 +7,16 @@ unit normal n_o in which the distance grows (method.md section 4). An obstacle o
 convex parts gives the reading of its part with the smallest d_o (the first such part on a
 tie).
 
-Every query point is tested against every obstacle part by a direct C call
-(:mod:`hqp_env.world.chipmunk`), about 0.35 µs a pair: for the few obstacles of a mission (at
-most a dozen parts) that is a third of the cost of a query through the space's spatial index,
-whose pymunk wrapper calls back into Python for every shape it finds (5 points and 2
-obstacles: 5 µs against 13 µs). The cost grows with points x parts; hundreds of obstacle parts
-would call for a spatial prefilter.
+Every query point is tested by a direct C call (:mod:`hqp_env.world.chipmunk`), about
+0.35 µs a pair, against the obstacle parts it may be in range of: for the few obstacles of a
+mission (at most a dozen parts) that is a third of the cost of a query through the space's
+spatial index, whose pymunk wrapper calls back into Python for every shape it finds (5 points
+and 2 obstacles: 5 µs against 13 µs). A part is skipped, for four float comparisons, when the
+point lies outside the part's bounding box widened on every side by the sensor range ρ plus
+:data:`BOX_MARGIN`: the distance to the part is at least the distance to its box, so it is
+then at least ρ and the part would give no reading. The margin, far above the rounding of
+Chipmunk's distances and of the widening, makes the test exact in floating point too: the
+readings are those of querying every part, bit for bit.
 """
 
 from __future__ import annotations
@@ -26,10 +30,16 @@ import pymunk
 from hqp_env.tasks.obstacles import Proximity
 from hqp_env.world.chipmunk import handle, new_point_query_info, shape_point_query
 
-__all__ = ["ObstacleSensor", "Reading", "noisy_poses", "to_proximity"]
+__all__ = ["BOX_MARGIN", "ObstacleSensor", "noisy_poses"]
 
-Reading = tuple[int, float, float, float, float, float]
-"""One reading: (query point index, d_o, p_o x, p_o y, n_o x, n_o y)."""
+#: Added to the sensor range when widening the parts' bounding boxes [m]. Chipmunk's
+#: distances and the widened box edges are within a few ulp of their exact values, below
+#: 1e-9 m for coordinates up to 1e6 m, so a point outside a widened box is at a computed
+#: distance >= ρ from the part.
+BOX_MARGIN = 1e-6
+
+_Part = tuple[Any, float, float, float, float]
+"""A part's C handle and its widened box (left, bottom, right, top) [m]."""
 
 
 class ObstacleSensor:
@@ -37,40 +47,62 @@ class ObstacleSensor:
 
     Args:
         obstacle_of_shape: the obstacle index of every obstacle shape (already in a space,
-            so that its position is final).
+            so that its position and bounding box are final).
     """
 
     def __init__(self, obstacle_of_shape: dict[pymunk.Shape, int]) -> None:
-        parts: dict[int, list[Any]] = {}
+        parts: dict[int, list[tuple[Any, pymunk.BB]]] = {}
         for shape, obstacle in obstacle_of_shape.items():
-            parts.setdefault(obstacle, []).append(handle(shape))
-        self._parts_of_obstacle = [parts[obstacle] for obstacle in sorted(parts)]
+            parts.setdefault(obstacle, []).append((handle(shape), shape.bb))
+        self._boxes_of_obstacle = [parts[obstacle] for obstacle in sorted(parts)]
+        self._range = math.nan  # the range self._parts_of_obstacle is widened for (none yet)
+        self._parts_of_obstacle: list[list[_Part]] = []
         self._info = new_point_query_info()
 
-    def read(self, points: list[list[float]], sensor_range: float) -> list[Reading]:
+    def _parts_for(self, sensor_range: float) -> list[list[_Part]]:
+        """Every obstacle's parts with their boxes widened by sensor_range + BOX_MARGIN."""
+        if sensor_range != self._range:  # a world senses with one range, so this is rare
+            widen = sensor_range + BOX_MARGIN
+            self._parts_of_obstacle = [
+                [
+                    (part, box.left - widen, box.bottom - widen, box.right + widen, box.top + widen)
+                    for part, box in boxes
+                ]
+                for boxes in self._boxes_of_obstacle
+            ]
+            self._range = sensor_range
+        return self._parts_of_obstacle
+
+    def read(self, points: list[list[float]], sensor_range: float, with_owners: bool) -> Proximity:
         """One reading per (query point, obstacle) pair with d_o < sensor_range.
 
         Args:
-            points: query points (x, y) [m].
+            points: query points (x, y) [m], finite.
             sensor_range: report obstacles closer than this [m] (may be ``math.inf``).
+            with_owners: give the query point indices as the readings' owners (robot
+                indices), or no owners.
 
         Returns:
-            The readings, ordered by query point, then obstacle.
+            The readings, ordered by query point, then obstacle; an obstacle of several parts
+            gives the reading of its part with the smallest d_o (the first on a tie).
         """
         info = self._info
-        readings: list[Reading] = []
+        rows: list[float] = []  # (query point index, d_o, p_o x, p_o y, n_o x, n_o y) per reading
+        parts_of_obstacle = self._parts_for(sensor_range)
         for index, point in enumerate(points):
-            for parts in self._parts_of_obstacle:
+            x, y = point
+            for parts in parts_of_obstacle:
                 nearest, reading = sensor_range, None
-                for part in parts:
-                    distance = shape_point_query(part, point, info)
-                    if distance < nearest:
-                        closest, normal = info.point, info.gradient
-                        nearest = distance
-                        reading = (index, distance, closest.x, closest.y, normal.x, normal.y)
+                for part, left, bottom, right, top in parts:
+                    if left < x < right and bottom < y < top:
+                        distance = shape_point_query(part, point, info)
+                        if distance < nearest:
+                            closest, normal = info.point, info.gradient
+                            nearest = distance
+                            reading = (index, distance, closest.x, closest.y, normal.x, normal.y)
                 if reading is not None:
-                    readings.append(reading)
-        return readings
+                    rows += reading
+        return _to_proximity(rows, with_owners)
 
 
 def _trusted_proximity(
@@ -79,16 +111,12 @@ def _trusted_proximity(
     """A Proximity of arrays known to be consistent and finite, without re-checking them.
 
     Proximity's own checks cost 6 µs, as much as the queries of a whole control period; the
-    sensor's arrays are consistent by construction and finite as the query points are.
+    sensor's arrays are consistent by construction and finite as the query points are. The
+    fields go straight into the instance's ``__dict__``, where the frozen dataclass keeps
+    them, at half the cost of four ``object.__setattr__`` calls.
     """
     proximity = object.__new__(Proximity)
-    for name, value in (
-        ("points", points),
-        ("distances", distances),
-        ("normals", normals),
-        ("owners", owners),
-    ):
-        object.__setattr__(proximity, name, value)
+    vars(proximity).update(points=points, distances=distances, normals=normals, owners=owners)
     return proximity
 
 
@@ -96,17 +124,19 @@ _NO_READINGS = {True: Proximity.empty(with_owners=True), False: Proximity.empty(
 """Proximity without readings, shared: its arrays have no element to change."""
 
 
-def to_proximity(readings: list[Reading], with_owners: bool) -> Proximity:
-    """Readings as a :class:`~hqp_env.tasks.obstacles.Proximity`.
+def _to_proximity(rows: list[float], with_owners: bool) -> Proximity:
+    """Flat readings, 6 floats each as :meth:`ObstacleSensor.read` builds them, as a Proximity.
 
     Args:
-        readings: rows from :meth:`ObstacleSensor.read`, from finite query points.
+        rows: the readings one after the other, from finite query points.
         with_owners: use the query point indices as the owners (robot indices), or give no
             owners.
     """
-    if not readings:
+    if not rows:
         return _NO_READINGS[with_owners]
-    table = np.array(readings)
+    # One flat list through np.fromiter costs half of np.array on a list of rows; the table
+    # is the same (m, 6) C-ordered array.
+    table = np.fromiter(rows, float, len(rows)).reshape(-1, 6)
     owners = table[:, 0].astype(np.intp) if with_owners else None
     return _trusted_proximity(table[:, 2:4], table[:, 1], table[:, 4:6], owners)
 

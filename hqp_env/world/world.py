@@ -37,7 +37,7 @@ from hqp_env.world.obstacles import Obstacle, build_shapes
 from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.readouts import Contacts, Readout, SensorReadings
 from hqp_env.world.robots import RobotSpec, WheelDrive
-from hqp_env.world.sensing import ObstacleSensor, noisy_poses, to_proximity
+from hqp_env.world.sensing import ObstacleSensor, noisy_poses
 from hqp_env.world.wheels import WheelModel
 
 __all__ = ["MAX_PIN_GAP", "World"]
@@ -347,11 +347,10 @@ class World:
         source = self._readout.poses if poses is None else _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length).tolist()
         centroid = [sum(p[0] for p in points) / self._n, sum(p[1] for p in points) / self._n]
-        readings = self._sensor.read([*points, centroid], float(sensor_range))
-        split = next((k for k, row in enumerate(readings) if row[0] == self._n), len(readings))
+        sensor_range = float(sensor_range)
         return SensorReadings(
-            individual=to_proximity(readings[:split], with_owners=True),
-            team=to_proximity(readings[split:], with_owners=False),
+            individual=self._sensor.read(points, sensor_range, with_owners=True),
+            team=self._sensor.read([centroid], sensor_range, with_owners=False),
         )
 
     def observed_poses(

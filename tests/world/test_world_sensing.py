@@ -7,7 +7,7 @@ import pymunk
 import pytest
 
 from hqp_env.kinematics import offset_points
-from hqp_env.world import Box, Circle, Compound, Polygon, World
+from hqp_env.world import Box, Circle, Compound, Polygon, World, sensing
 from hqp_env.world.obstacles import build_shapes
 
 OBSTACLES = (
@@ -189,27 +189,75 @@ def test_localisation_noise_is_seeded_and_has_the_requested_spread(square_poses)
     np.testing.assert_array_equal(world.readout.poses, square_poses)
 
 
-def test_readings_are_exactly_those_of_pymunks_shape_point_query():
-    """Bit for bit pymunk's Shape.point_query of each obstacle's closest part (first on a tie)."""
+def placed_parts() -> list[list[pymunk.Shape]]:
+    """Every obstacle's shapes, placed in a space of their own."""
     space = pymunk.Space()
     parts = [build_shapes(obstacle, space.static_body) for obstacle in OBSTACLES]
     space.add(*(shape for shapes in parts for shape in shapes))  # places the shapes
+    return parts
+
+
+def queried_readings(parts, points, sensor_range: float) -> np.ndarray:
+    """Rows (owner, d_o, p_o, n_o) from pymunk's Shape.point_query of every part, shape (m, 6)."""
+    expected = []
+    for i, point in enumerate(points):
+        for shapes in parts:
+            infos = [shape.point_query(point) for shape in shapes]
+            info = min(infos, key=lambda item: item.distance)  # the first of equals
+            if info.distance < sensor_range:
+                expected.append((i, info.distance, *info.point, *info.gradient))
+    return np.array(expected).reshape(-1, 6)
+
+
+def assert_readings_equal(reading, table: np.ndarray) -> None:
+    assert len(reading) == len(table)
+    np.testing.assert_array_equal(reading.owners, table[:, 0])
+    np.testing.assert_array_equal(reading.distances, table[:, 1])
+    np.testing.assert_array_equal(reading.points, table[:, 2:4])
+    np.testing.assert_array_equal(reading.normals, table[:, 4:6])
+
+
+def test_readings_are_exactly_those_of_pymunks_shape_point_query():
+    """Bit for bit pymunk's Shape.point_query of each obstacle's closest part (first on a tie)."""
+    parts = placed_parts()
     rng = np.random.default_rng(3)
     poses = np.column_stack((rng.uniform(-6.0, 7.0, (40, 2)), rng.uniform(-np.pi, np.pi, 40)))
     world = World(poses, obstacles=OBSTACLES)
     points = offset_points(poses, world.params.offset_length).tolist()
     for sensor_range in (0.5, 2.0, math.inf):
-        expected = []
-        for i, point in enumerate(points):
-            for shapes in parts:
-                infos = [shape.point_query(point) for shape in shapes]
-                info = min(infos, key=lambda item: item.distance)  # the first of equals
-                if info.distance < sensor_range:
-                    expected.append((i, info.distance, *info.point, *info.gradient))
+        expected = queried_readings(parts, points, sensor_range)
+        assert len(expected) > 0
+        assert_readings_equal(world.sense(sensor_range).individual, expected)
+
+
+def test_bounding_box_test_skips_parts_but_never_changes_a_reading(monkeypatch):
+    """Points at about the sensor range from a part, where the box test is tightest."""
+    parts = placed_parts()
+    shapes = [shape for obstacle in parts for shape in obstacle]
+    rng = np.random.default_rng(11)
+    calls = []
+
+    def counted(*args):
+        calls.append(args)
+        return query(*args)
+
+    query = sensing.shape_point_query
+    monkeypatch.setattr(sensing, "shape_point_query", counted)
+    for sensor_range in (*rng.uniform(0.01, 4.0, 12), 1e-9, 2.0, math.inf):
+        points = rng.uniform(-7.0, 8.0, (60, 2))
+        if math.isfinite(sensor_range):
+            # Move some points along the distance gradient of a random part to a distance of
+            # sensor_range from it, give or take a few ulp.
+            for k in range(0, 60, 2):
+                info = shapes[rng.integers(len(shapes))].point_query(tuple(points[k]))
+                step = sensor_range - info.distance + rng.choice((-1e-15, 0.0, 1e-15))
+                points[k] += step * np.array(info.gradient)
+        world = World(
+            np.column_stack((points[:, 0] - 0.2, points[:, 1], np.zeros(60))), obstacles=OBSTACLES
+        )
+        sensed_points = offset_points(world.readout.poses, 0.2).tolist()
+        calls.clear()
         reading = world.sense(sensor_range).individual
-        assert len(reading) == len(expected) > 0
-        table = np.array(expected)
-        np.testing.assert_array_equal(reading.owners, table[:, 0])
-        np.testing.assert_array_equal(reading.distances, table[:, 1])
-        np.testing.assert_array_equal(reading.points, table[:, 2:4])
-        np.testing.assert_array_equal(reading.normals, table[:, 4:6])
+        assert_readings_equal(reading, queried_readings(parts, sensed_points, sensor_range))
+        if sensor_range < 1.0:
+            assert len(calls) < len(sensed_points) * len(shapes) / 2
