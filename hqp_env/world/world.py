@@ -67,7 +67,8 @@ def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
         )
     if n is not None and array.shape[0] != n:
         raise ValueError(f"{name} must have one row per robot, shape ({n}, 3), got {array.shape}")
-    if not np.isfinite(array).all():
+    # count_nonzero: the same test as .all(), at half its cost on these small arrays.
+    if np.count_nonzero(np.isfinite(array)) != array.size:
         rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
         raise ValueError(f"{name} must be finite; rows {rows} are not: {array[rows].tolist()}")
     return array
@@ -344,9 +345,12 @@ class World:
         """
         if not (isinstance(sensor_range, numbers.Real) and sensor_range > 0):
             raise ValueError(f"sensor_range must be a number > 0 m (or inf), got {sensor_range!r}")
-        source = self._readout.poses if poses is None else _pose_array(poses, "poses", self._n)
+        source = self._readout.poses
+        if poses is not None and poses is not source:  # the readout's are checked and read-only
+            source = _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length).tolist()
-        centroid = [sum(p[0] for p in points) / self._n, sum(p[1] for p in points) / self._n]
+        xs, ys = zip(*points, strict=True)
+        centroid = [sum(xs) / self._n, sum(ys) / self._n]
         sensor_range = float(sensor_range)
         return SensorReadings(
             individual=self._sensor.read(points, sensor_range, with_owners=True),
