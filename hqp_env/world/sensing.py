@@ -29,6 +29,7 @@ import pymunk
 
 from hqp_env.tasks.obstacles import Proximity
 from hqp_env.world.chipmunk import handle, new_point_query_info, shape_point_query
+from hqp_env.world.readouts import SensorReadings
 
 __all__ = ["BOX_MARGIN", "ObstacleSensor", "noisy_poses"]
 
@@ -73,23 +74,27 @@ class ObstacleSensor:
             self._range = sensor_range
         return self._parts_of_obstacle
 
-    def read(self, points: list[list[float]], sensor_range: float, with_owners: bool) -> Proximity:
+    def read(
+        self, points: list[list[float]], centroid: list[float], sensor_range: float
+    ) -> SensorReadings:
         """One reading per (query point, obstacle) pair with d_o < sensor_range.
 
         Args:
-            points: query points (x, y) [m], finite.
+            points: the robots' offset points p_i (x, y) [m], finite.
+            centroid: the team's query point p_c (x, y) [m], finite.
             sensor_range: report obstacles closer than this [m] (may be ``math.inf``).
-            with_owners: give the query point indices as the readings' owners (robot
-                indices), or no owners.
 
         Returns:
-            The readings, ordered by query point, then obstacle; an obstacle of several parts
-            gives the reading of its part with the smallest d_o (the first on a tie).
+            The readings from the points, ordered by point (their owner) then obstacle, and
+            from the centroid, by obstacle; an obstacle of several parts gives the reading of
+            its part with the smallest d_o (the first on a tie).
         """
         info = self._info
-        rows: list[float] = []  # (query point index, d_o, p_o x, p_o y, n_o x, n_o y) per reading
+        # (query point index, d_o, p_o x, p_o y, n_o x, n_o y) per reading, one after the other.
+        rows: list[float] = []
         parts_of_obstacle = self._parts_for(sensor_range)
-        for index, point in enumerate(points):
+        for index, point in enumerate((*points, centroid)):
+            start = len(rows)  # where this point's readings start: in the end, the centroid's
             x, y = point
             for parts in parts_of_obstacle:
                 nearest, reading = sensor_range, None
@@ -102,43 +107,50 @@ class ObstacleSensor:
                             reading = (index, distance, closest.x, closest.y, normal.x, normal.y)
                 if reading is not None:
                     rows += reading
-        return _to_proximity(rows, with_owners)
+        if not rows:
+            return _NO_SENSOR_READINGS
+        # One flat list through np.fromiter costs half of np.array on a list of rows; both
+        # kinds of reading are rows of one (m, 6) C-ordered table.
+        table = np.fromiter(rows, float, len(rows)).reshape(-1, 6)
+        individual = start // 6
+        return SensorReadings(
+            individual=_proximity(table, slice(individual), with_owners=True),
+            team=_proximity(table, slice(individual, None), with_owners=False),
+        )
 
 
-def _trusted_proximity(
-    points: np.ndarray, distances: np.ndarray, normals: np.ndarray, owners: np.ndarray | None
-) -> Proximity:
-    """A Proximity of arrays known to be consistent and finite, without re-checking them.
+def _proximity(table: np.ndarray, rows: slice, with_owners: bool) -> Proximity:
+    """The readings of some rows of a table (index, d_o, p_o, n_o) as a Proximity.
 
     Proximity's own checks cost 6 µs, as much as the queries of a whole control period; the
     sensor's arrays are consistent by construction and finite as the query points are. The
     fields go straight into the instance's ``__dict__``, where the frozen dataclass keeps
     them, at half the cost of four ``object.__setattr__`` calls.
+
+    Args:
+        table: readings from finite query points, shape (m, 6).
+        rows: the rows to take.
+        with_owners: use the query point indices as the owners (robot indices), or give no
+            owners.
     """
+    distances = table[rows, 1]
+    if not distances.shape[0]:
+        return _NO_READINGS[with_owners]
     proximity = object.__new__(Proximity)
-    vars(proximity).update(points=points, distances=distances, normals=normals, owners=owners)
+    vars(proximity).update(
+        points=table[rows, 2:4],
+        distances=distances,
+        normals=table[rows, 4:6],
+        owners=table[rows, 0].astype(np.intp) if with_owners else None,
+    )
     return proximity
 
 
 _NO_READINGS = {True: Proximity.empty(with_owners=True), False: Proximity.empty(with_owners=False)}
 """Proximity without readings, shared: its arrays have no element to change."""
 
-
-def _to_proximity(rows: list[float], with_owners: bool) -> Proximity:
-    """Flat readings, 6 floats each as :meth:`ObstacleSensor.read` builds them, as a Proximity.
-
-    Args:
-        rows: the readings one after the other, from finite query points.
-        with_owners: use the query point indices as the owners (robot indices), or give no
-            owners.
-    """
-    if not rows:
-        return _NO_READINGS[with_owners]
-    # One flat list through np.fromiter costs half of np.array on a list of rows; the table
-    # is the same (m, 6) C-ordered array.
-    table = np.fromiter(rows, float, len(rows)).reshape(-1, 6)
-    owners = table[:, 0].astype(np.intp) if with_owners else None
-    return _trusted_proximity(table[:, 2:4], table[:, 1], table[:, 4:6], owners)
+_NO_SENSOR_READINGS = SensorReadings(individual=_NO_READINGS[True], team=_NO_READINGS[False])
+"""Readings of a sense call that found no obstacle in range, shared as well."""
 
 
 def noisy_poses(

@@ -351,11 +351,7 @@ class World:
         points = offset_points(source, self._params.offset_length).tolist()
         xs, ys = zip(*points, strict=True)
         centroid = [sum(xs) / self._n, sum(ys) / self._n]
-        sensor_range = float(sensor_range)
-        return SensorReadings(
-            individual=self._sensor.read(points, sensor_range, with_owners=True),
-            team=self._sensor.read([centroid], sensor_range, with_owners=False),
-        )
+        return self._sensor.read(points, centroid, float(sensor_range))
 
     def observed_poses(
         self, rng: np.random.Generator, position_std: float = 0.0, heading_std: float = 0.0
