@@ -14,8 +14,12 @@ wheel forces computed in between from its velocity and its groove's heading (abo
 robot in plain Python floats; numpy would cost more for up to 8 robots, at about 0.4 µs for
 each of the law's twenty-odd array operations); the readout reads every body once more.
 Chipmunk's own step is about 2.2 µs of the 6.5 µs of a substep for 4 robots; the readout
-(robot states, payload pose and pin forces as read-only arrays) costs about 17 µs and the
-wheel plan 4 µs per period.
+(robot states, payload pose and pin forces as read-only arrays) costs about 14 µs and the
+wheel plan 7 µs per period, the speed limiter included.
+
+A sense call computes the offset points and their centroid, queries an obstacle part from a
+point only when the point lies in the part's bounding box widened by the sensor range
+(:mod:`hqp_env.world.sensing`), and builds the readings' arrays.
 """
 
 from __future__ import annotations

@@ -314,8 +314,11 @@ class World:
         return array
 
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
-        drive = self._drive.state(self._wheels.rim_speeds)
+        wheels = self._wheels
+        drive = self._drive.state(wheels.rim_speeds)
         payload = self._payload
+        # The readout makes its arrays read-only; the wheel model's speeds may be among them
+        # uncopied, as the model replaces them every period and never writes into them.
         return Readout(
             time=self._steps * self._dt,
             poses=drive.poses,
@@ -324,7 +327,7 @@ class World:
             pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
             lateral_slip=drive.lateral_slip,
             wheel_speeds_commanded=commanded,
-            wheel_speeds_achieved=self._wheels.speeds.copy(),
+            wheel_speeds_achieved=wheels.speeds,
             contacts=contacts,
             wheel_slip=drive.wheel_slip,
         )
