@@ -67,7 +67,24 @@ def test_achieved_wheel_speeds_stay_within_the_limits(v, omega, lag, ratio):
     # The last substep's rim speeds are those of the wheel speeds at the end of the period
     # for the robot without lag; with a lag they lie between the period's start and end.
     np.testing.assert_allclose(plan.rim_speeds[-1, 1], R * model.speeds[1])
-    np.testing.assert_allclose(model.rim_speeds, R * np.array([[ratio], [1.0]]) * model.speeds)
+    np.testing.assert_array_equal(model.rim_speeds, R * np.array([[ratio], [1.0]]) * model.speeds)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.2])
+def test_rim_speeds_follow_the_speeds_bit_for_bit(lag):
+    ratio = np.array([1.0, 1.1, 0.9])
+    model = WheelModel(PARAMS, np.array([lag, 0.0, 0.0]), ratio, 0.005, 3.0, 6.0)
+    radius = R * ratio[:, np.newaxis]
+    np.testing.assert_array_equal(model.rim_speeds, np.zeros((3, 2)))
+    commands = np.random.default_rng(2).uniform(-2.0, 2.0, (12, 3, 2))
+    for command in commands:
+        plan = model.plan(command, 10)
+        np.testing.assert_array_equal(model.rim_speeds, radius * model.speeds)
+        if lag == 0.0:  # constant over the period: one row, the speeds at its end
+            assert plan.rim_speeds.shape == (1, 3, 2)
+            np.testing.assert_array_equal(plan.rim_speeds[0], model.rim_speeds)
+        else:
+            assert plan.rim_speeds.shape == (10, 3, 2)
 
 
 def test_wheel_radius_error_makes_the_robot_travel_further():
