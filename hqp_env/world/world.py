@@ -37,7 +37,7 @@ from hqp_env.world.obstacles import Obstacle, build_shapes
 from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.readouts import Contacts, Readout, SensorReadings
 from hqp_env.world.robots import RobotSpec, WheelDrive
-from hqp_env.world.sensing import ObstacleSensor, noisy_poses, to_proximity
+from hqp_env.world.sensing import ObstacleSensor, noisy_poses
 from hqp_env.world.wheels import WheelModel
 
 __all__ = ["MAX_PIN_GAP", "World"]
@@ -67,7 +67,8 @@ def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
         )
     if n is not None and array.shape[0] != n:
         raise ValueError(f"{name} must have one row per robot, shape ({n}, 3), got {array.shape}")
-    if not np.isfinite(array).all():
+    # count_nonzero: the same test as .all(), at half its cost on these small arrays.
+    if np.count_nonzero(np.isfinite(array)) != array.size:
         rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1)).tolist()
         raise ValueError(f"{name} must be finite; rows {rows} are not: {array[rows].tolist()}")
     return array
@@ -313,8 +314,11 @@ class World:
         return array
 
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
-        drive = self._drive.state(self._wheels.rim_speeds)
+        wheels = self._wheels
+        drive = self._drive.state(wheels.rim_speeds)
         payload = self._payload
+        # The readout makes its arrays read-only; the wheel model's speeds may be among them
+        # uncopied, as the model replaces them every period and never writes into them.
         return Readout(
             time=self._steps * self._dt,
             poses=drive.poses,
@@ -323,7 +327,7 @@ class World:
             pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
             lateral_slip=drive.lateral_slip,
             wheel_speeds_commanded=commanded,
-            wheel_speeds_achieved=self._wheels.speeds.copy(),
+            wheel_speeds_achieved=wheels.speeds,
             contacts=contacts,
             wheel_slip=drive.wheel_slip,
         )
@@ -344,15 +348,13 @@ class World:
         """
         if not (isinstance(sensor_range, numbers.Real) and sensor_range > 0):
             raise ValueError(f"sensor_range must be a number > 0 m (or inf), got {sensor_range!r}")
-        source = self._readout.poses if poses is None else _pose_array(poses, "poses", self._n)
+        source = self._readout.poses
+        if poses is not None and poses is not source:  # the readout's are checked and read-only
+            source = _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length).tolist()
-        centroid = [sum(p[0] for p in points) / self._n, sum(p[1] for p in points) / self._n]
-        readings = self._sensor.read([*points, centroid], float(sensor_range))
-        split = next((k for k, row in enumerate(readings) if row[0] == self._n), len(readings))
-        return SensorReadings(
-            individual=to_proximity(readings[:split], with_owners=True),
-            team=to_proximity(readings[split:], with_owners=False),
-        )
+        xs, ys = zip(*points, strict=True)
+        centroid = [sum(xs) / self._n, sum(ys) / self._n]
+        return self._sensor.read(points, centroid, float(sensor_range))
 
     def observed_poses(
         self, rng: np.random.Generator, position_std: float = 0.0, heading_std: float = 0.0
