@@ -9,7 +9,7 @@ step.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import piqp
@@ -26,8 +26,7 @@ class QPSolveError(RuntimeError):
         self.infeasible = status == piqp.PIQP_PRIMAL_INFEASIBLE
 
 
-@dataclass(frozen=True)
-class QPSolution:
+class QPSolution(NamedTuple):
     """A solved QP: the minimiser and piqp's iteration count."""
 
     x: np.ndarray

@@ -31,6 +31,7 @@ cascade.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import blas, lapack
@@ -50,6 +51,29 @@ RANK_TOL = 1e-10
 KEEP_SLACK = 1e-8
 
 
+class _HardRows(NamedTuple):
+    """The hard constraints as every solve starts from them (see :meth:`HQPSolver._hard_rows`).
+
+    Attributes:
+        C, d: G and h, or no rows (shapes (0, n_x) and (0,)) without hard constraints.
+        upper: d + ``FEASIBILITY_TOL``, the bounds a closed-form step may reach.
+        feasible: whether x = 0 satisfies G x <= h (to ``FEASIBILITY_TOL``).
+    """
+
+    C: np.ndarray
+    d: np.ndarray
+    upper: np.ndarray
+    feasible: bool
+
+    @classmethod
+    def of(cls, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
+        C = np.zeros((0, n_x)) if G is None else G
+        d = np.zeros(0) if h is None else h
+        upper = d + FEASIBILITY_TOL
+        upper.setflags(write=False)  # shared by the solves of a cached _HardRows
+        return cls(C, d, upper, h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL)
+
+
 class _Descent:
     """What the levels solved so far leave to the next: a point, free directions, inequalities.
 
@@ -57,6 +81,7 @@ class _Descent:
         x: optimum of the levels so far.
         basis: orthonormal N (n_x, r) of the directions that keep their optima; ``None``
             while every direction is free (N = I).
+        free_dimension: r, the number of free directions (n_x while N = I).
         C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
         feasible: whether x satisfies C x <= d (to the solver's tolerance).
         at_origin: whether x is still the starting point 0 (no level has moved it).
@@ -65,15 +90,14 @@ class _Descent:
             (piqp's round-off).
     """
 
-    def __init__(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> None:
-        self.x = np.zeros(n_x)
+    def __init__(self, hard: _HardRows) -> None:
+        self.x = np.zeros(hard.C.shape[1])
         self.at_origin = True
         self.basis: np.ndarray | None = None
-        self._C = np.zeros((0, n_x)) if G is None else G
-        self._d = np.zeros(0) if h is None else h
-        self._upper = self._d + FEASIBILITY_TOL
+        self.free_dimension = hard.C.shape[1]
+        self._C, self._d, self._upper = hard.C, hard.d, hard.upper
         self._pending: list[tuple[np.ndarray, np.ndarray]] = []
-        self.feasible = h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL
+        self.feasible = hard.feasible
 
     def _stack_pending(self) -> None:
         """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
@@ -103,10 +127,6 @@ class _Descent:
         self.move_to(x)
         self._upper = np.maximum(self.d, self.C @ x) + FEASIBILITY_TOL
 
-    @property
-    def free_dimension(self) -> int:
-        return self.x.shape[0] if self.basis is None else self.basis.shape[1]
-
     def project(self, matrix: np.ndarray) -> np.ndarray:
         return matrix if self.basis is None else matrix @ self.basis
 
@@ -116,7 +136,7 @@ class _Descent:
     def admits(self, x: np.ndarray) -> bool:
         """Whether x exceeds no kept bound by more than the current point does (+ tolerance)."""
         C = self.C
-        return bool((C @ x <= self._upper).all())
+        return np.count_nonzero(C @ x <= self._upper) == C.shape[0]
 
     def restricted(
         self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
@@ -140,6 +160,7 @@ class _Descent:
 
     def narrow(self, kernel: np.ndarray) -> None:
         """Keep only the free directions N @ kernel."""
+        self.free_dimension = kernel.shape[1]
         if self.basis is None:
             self.basis = kernel
         elif kernel.shape[1]:
@@ -165,7 +186,7 @@ class _LeastSquaresStep:
         self.c = b if descent.at_origin else b - A @ descent.x  # A 0 = 0 at the start
         U, s, Vt = _svd(self.M)
         # BLAS's dnrm2 scales as it sums: no overflow even for entries of 1e200.
-        rank = int(np.count_nonzero(s > RANK_TOL * blas.dnrm2(A.ravel())))
+        rank = _rank(s, blas.dnrm2(A.ravel()))
         self.z = ((self.c @ U)[:rank] / s[:rank]) @ Vt[:rank]
         self.kernel = Vt[rank:].T
 
@@ -173,7 +194,14 @@ class _LeastSquaresStep:
 def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
     """Orthonormal basis of null(M), singular values below ``RANK_TOL * scale`` taken as 0."""
     _, s, Vt = _svd(M)
-    return Vt[int(np.count_nonzero(s > RANK_TOL * scale)) :].T
+    return Vt[_rank(s, scale) :].T
+
+
+def _rank(s: np.ndarray, scale: float) -> int:
+    """How many singular values exceed ``RANK_TOL * scale`` (counted on Python floats: for a
+    few values, cheaper than a numpy comparison and count)."""
+    tol = RANK_TOL * scale
+    return sum(value > tol for value in s.tolist())
 
 
 class DecompositionError(RuntimeError):
@@ -209,6 +237,7 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
+        self._hard: _HardRows | None = None
 
     def solve(
         self,
@@ -231,7 +260,7 @@ class HQPSolver:
             checked, G, h, n_x = validated_problem(levels, G, h)
         else:
             checked, n_x = list(levels), _variable_count(levels, G)
-        descent = _Descent(n_x, G, h)
+        descent = _Descent(self._hard_rows(n_x, G, h))
         violations: list[np.ndarray] = []
         iterations: list[int] = []
         try:
@@ -252,6 +281,21 @@ class HQPSolver:
         trace = SolveTrace(tuple(checked), tuple(violations), tuple(iterations), G, h)
         return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm_iterations, trace=trace)
 
+    def _hard_rows(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
+        """The solve's starting rows, kept from the last solve when G and h are the same.
+
+        A controller passes the same constant wheel limits at every step: their bounds and
+        feasibility are computed once. Only read-only arrays are kept, so that the kept
+        values cannot go stale by an in-place change of G or h.
+        """
+        kept = self._hard
+        if kept is not None and kept.C is G and kept.d is h:
+            return kept
+        hard = _HardRows.of(n_x, G, h)
+        if G is not None and h is not None and not (G.flags.writeable or h.flags.writeable):
+            self._hard = hard
+        return hard
+
     def _solve_level(
         self,
         descent: _Descent,
@@ -261,7 +305,7 @@ class HQPSolver:
         d: np.ndarray | None,
     ) -> tuple[np.ndarray, int]:
         """Solve one level, update ``descent``; return the violation w* and piqp iterations."""
-        w = np.zeros(0 if C is None else C.shape[0])
+        w = _NO_ROWS if C is None else np.zeros(C.shape[0])
         spent = 0
         step = None
         if descent.free_dimension and A is not None:
@@ -269,7 +313,8 @@ class HQPSolver:
             if self._accept_closed_form(descent, step, C, d):
                 return w, spent
         if C is not None and not (
-            descent.feasible and (C @ descent.x <= d + FEASIBILITY_TOL).all()
+            descent.feasible
+            and np.count_nonzero(C @ descent.x <= d + FEASIBILITY_TOL) == C.shape[0]
         ):
             w, spent = self._settle_violation(descent, C, d)
             holding = w == 0.0
@@ -296,7 +341,9 @@ class HQPSolver:
     ) -> bool:
         """Take the least-squares step if it satisfies every inequality; tell whether it did."""
         x = descent.point(step.z)
-        if not descent.admits(x) or (C is not None and (C @ x > d + FEASIBILITY_TOL).any()):
+        if not descent.admits(x) or (
+            C is not None and np.count_nonzero(C @ x > d + FEASIBILITY_TOL)
+        ):
             return False
         descent.move_to(x)
         descent.narrow(step.kernel)
@@ -322,9 +369,14 @@ class HQPSolver:
         descent.move_to_solution(descent.point(solution.x[:r]))
         w = _violation(C @ descent.x - d)
         violated = w > 0.0
-        if violated.any():
+        if np.count_nonzero(violated):
             descent.narrow(_null_space(descent.project(C[violated]), float(np.linalg.norm(C))))
         return w, solution.iterations
+
+
+#: The violation w* of a level without inequalities (shared: it has no entry to change).
+_NO_ROWS = np.zeros(0)
+_NO_ROWS.setflags(write=False)
 
 
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
