@@ -198,8 +198,11 @@ def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
 
 
 def _rank(s: np.ndarray, scale: float) -> int:
-    """How many singular values exceed ``RANK_TOL * scale`` (counted on Python floats: for a
-    few values, cheaper than a numpy comparison and count)."""
+    """How many singular values s exceed ``RANK_TOL * scale``.
+
+    Counted on Python floats: for the few values of a level, cheaper than numpy's comparison
+    and count.
+    """
     tol = RANK_TOL * scale
     return sum(value > tol for value in s.tolist())
 
