@@ -143,7 +143,10 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
-        self._navigation_gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
+        # -(λ_p, λ_p, λ_θ): the navigation level's b is this times the error.
+        self._negated_navigation_gains = -np.array(
+            [p.position_gain, p.position_gain, p.heading_gain]
+        )
         self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
         self._identity.setflags(write=False)
         self.solver = HQPSolver()
@@ -213,7 +216,7 @@ class TransportController:
         """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
         jacobian, error = self.navigation.evaluate(state.points, state.goal)
         A = jacobian @ state.jx
-        b = -self._navigation_gains * error
+        b = self._negated_navigation_gains * error
         if team is None or not len(team):
             return Level(A=A, b=b)
         p = self.params
@@ -280,9 +283,10 @@ class TransportController:
             )
         if goal.shape != (3,):
             raise ValueError(f"goal must be a formation pose (x, y, psi), got shape {goal.shape}")
-        if not np.isfinite(poses).all():
-            bad = np.argwhere(~np.isfinite(poses))[0]
+        finite = np.isfinite(poses)
+        if np.count_nonzero(finite) != finite.size:  # cheaper than finite.all()
+            bad = np.argwhere(~finite)[0]
             raise ValueError(f"poses[{bad[0]}] is not finite: {poses[bad[0]].tolist()}")
-        if not np.isfinite(goal).all():
+        if not all(map(math.isfinite, goal.tolist())):  # three floats: cheaper than numpy
             raise ValueError(f"goal is not finite: {goal.tolist()}")
         return poses, goal

@@ -164,7 +164,7 @@ class FormationTask:
         """
         diff = self._incidence @ points
         dist = np.sqrt((diff * diff) @ _PAIR_SUM)
-        if dist.min() >= COINCIDENT_DISTANCE:
+        if not np.count_nonzero(dist < COINCIDENT_DISTANCE):  # cheaper than dist.min()
             unit = diff / dist[:, None]
         else:
             unit = diff / np.maximum(dist, COINCIDENT_DISTANCE)[:, None]
