@@ -118,10 +118,10 @@ class PiqpBackend:
                 solver.setup(P, q)
             if len(self._solvers) < self._max_cached:
                 self._solvers[key] = solver
-        elif G.shape[0]:
-            solver.update(P=P, c=q, G=G, h_u=h)
+        elif G.shape[0]:  # positional: pybind11 resolves keywords at a cost
+            solver.update(P, q, None, None, G, None, h)
         else:
-            solver.update(P=P, c=q)
+            solver.update(P, q)
         status = solver.solve()
         self.solve_seconds += time.perf_counter() - start
         self.solve_count += 1

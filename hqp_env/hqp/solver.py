@@ -96,16 +96,16 @@ class _Descent:
         self.basis: np.ndarray | None = None
         self.free_dimension = hard.C.shape[1]
         self._C, self._d, self._upper = hard.C, hard.d, hard.upper
-        self._pending: list[tuple[np.ndarray, np.ndarray]] = []
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self.feasible = hard.feasible
 
     def _stack_pending(self) -> None:
         """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
         if self._pending:
-            Cs, ds = zip(*self._pending, strict=True)
-            self._C = np.vstack((self._C, *Cs))
+            Cs, ds, uppers = zip(*self._pending, strict=True)
+            self._C = np.concatenate((self._C, *Cs))
             self._d = np.concatenate((self._d, *ds))
-            self._upper = np.concatenate((self._upper, *(d + FEASIBILITY_TOL for d in ds)))
+            self._upper = np.concatenate((self._upper, *uppers))
             self._pending.clear()
 
     @property
@@ -152,7 +152,7 @@ class _Descent:
         """
         C_all, d_all = self.C, self.d
         if C_own is not None:
-            C_all, d_all = np.vstack((C_own, C_all)), np.concatenate((d_own, d_all))
+            C_all, d_all = np.concatenate((C_own, C_all)), np.concatenate((d_own, d_all))
         C, slack = self.project(C_all), d_all - C_all @ self.x
         if not self.feasible:
             return C, slack
@@ -168,9 +168,9 @@ class _Descent:
         else:  # no direction left (a full-rank level, as often the last): skip the product
             self.basis = np.zeros((self.basis.shape[0], 0))
 
-    def keep(self, C: np.ndarray, d: np.ndarray) -> None:
-        """Add rows C x <= d that every later point must satisfy."""
-        self._pending.append((C, d))
+    def keep(self, C: np.ndarray, d: np.ndarray, upper: np.ndarray) -> None:
+        """Add rows C x <= d, upper = d + ``FEASIBILITY_TOL``, that later points must satisfy."""
+        self._pending.append((C, d, upper))
 
 
 class _LeastSquaresStep:
@@ -308,24 +308,23 @@ class HQPSolver:
         d: np.ndarray | None,
     ) -> tuple[np.ndarray, int]:
         """Solve one level, update ``descent``; return the violation w* and piqp iterations."""
-        w = _NO_ROWS if C is None else np.zeros(C.shape[0])
+        w, upper = (_NO_ROWS, None) if C is None else (np.zeros(C.shape[0]), d + FEASIBILITY_TOL)
         spent = 0
         step = None
         if descent.free_dimension and A is not None:
             step = _LeastSquaresStep(descent, A, b)
-            if self._accept_closed_form(descent, step, C, d):
+            if self._accept_closed_form(descent, step, C, d, upper):
                 return w, spent
         if C is not None and not (
-            descent.feasible
-            and np.count_nonzero(C @ descent.x <= d + FEASIBILITY_TOL) == C.shape[0]
+            descent.feasible and np.count_nonzero(C @ descent.x <= upper) == C.shape[0]
         ):
             w, spent = self._settle_violation(descent, C, d)
             holding = w == 0.0
-            C, d = C[holding], d[holding]
+            C, d, upper = C[holding], d[holding], upper[holding]
             step = None
             if descent.free_dimension and A is not None:
                 step = _LeastSquaresStep(descent, A, b)
-                if self._accept_closed_form(descent, step, C, d):
+                if self._accept_closed_form(descent, step, C, d, upper):
                     return w, spent
         if step is not None:
             C_rows, d_rows = descent.restricted(C, d)
@@ -335,23 +334,28 @@ class HQPSolver:
             descent.move_to_solution(descent.point(solution.x))
             descent.narrow(step.kernel)
         if C is not None:
-            descent.keep(C, d)
+            descent.keep(C, d, upper)
         return w, spent
 
     @staticmethod
     def _accept_closed_form(
-        descent: _Descent, step: _LeastSquaresStep, C: np.ndarray | None, d: np.ndarray | None
+        descent: _Descent,
+        step: _LeastSquaresStep,
+        C: np.ndarray | None,
+        d: np.ndarray | None,
+        upper: np.ndarray | None,
     ) -> bool:
-        """Take the least-squares step if it satisfies every inequality; tell whether it did."""
+        """Take the least-squares step if it satisfies every inequality; tell whether it did.
+
+        ``upper`` is d + ``FEASIBILITY_TOL`` (computed once per level by the caller).
+        """
         x = descent.point(step.z)
-        if not descent.admits(x) or (
-            C is not None and np.count_nonzero(C @ x > d + FEASIBILITY_TOL)
-        ):
+        if not descent.admits(x) or (C is not None and np.count_nonzero(C @ x > upper)):
             return False
         descent.move_to(x)
         descent.narrow(step.kernel)
         if C is not None:
-            descent.keep(C, d)
+            descent.keep(C, d, upper)
         return True
 
     def _settle_violation(
@@ -367,7 +371,11 @@ class HQPSolver:
         r, m = C_own.shape[1], C_own.shape[0]
         P = np.zeros((r + m, r + m))
         P[r:, r:] = np.eye(m)
-        G = np.block([[C_own, -np.eye(m)], [C_kept, np.zeros((C_kept.shape[0], m))]])
+        # G = [[C_own, -I], [C_kept, 0]], assembled in place (np.block costs several times more)
+        G = np.zeros((m + C_kept.shape[0], r + m))
+        G[:m, :r] = C_own
+        G[:m, r:] = -np.eye(m)
+        G[m:, :r] = C_kept
         solution = self.backend.solve(P, np.zeros(r + m), G, np.concatenate((d_own, d_kept)))
         descent.move_to_solution(descent.point(solution.x[:r]))
         w = _violation(C @ descent.x - d)
