@@ -87,7 +87,8 @@ class _Descent:
         at_origin: whether x is still the starting point 0 (no level has moved it).
         _upper: max(d, C x) once x comes from piqp, else d, plus ``FEASIBILITY_TOL``: a
             closed-form step is taken when it exceeds no bound by more than x already does
-            (piqp's round-off).
+            (piqp's round-off). ``None`` until first needed after a piqp point (see
+            :meth:`move_to_solution`).
     """
 
     def __init__(self, hard: _HardRows) -> None:
@@ -95,7 +96,8 @@ class _Descent:
         self.at_origin = True
         self.basis: np.ndarray | None = None
         self.free_dimension = hard.C.shape[1]
-        self._C, self._d, self._upper = hard.C, hard.d, hard.upper
+        self._C, self._d = hard.C, hard.d
+        self._upper: np.ndarray | None = hard.upper
         self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self.feasible = hard.feasible
 
@@ -105,7 +107,7 @@ class _Descent:
             Cs, ds, uppers = zip(*self._pending, strict=True)
             self._C = np.concatenate((self._C, *Cs))
             self._d = np.concatenate((self._d, *ds))
-            self._upper = np.concatenate((self._upper, *uppers))
+            self._upper = np.concatenate((self._bounds(), *uppers))
             self._pending.clear()
 
     @property
@@ -123,9 +125,20 @@ class _Descent:
         self.x, self.feasible, self.at_origin = x, True, False
 
     def move_to_solution(self, x: np.ndarray) -> None:
-        """Take a point solved by piqp, which satisfies the kept rows to its tolerance."""
+        """Take a point solved by piqp, which satisfies the kept rows to its tolerance.
+
+        The kept rows' bounds at x are computed by :meth:`_bounds` when a later step is
+        checked, which a last level solved by piqp (the common case) never asks for.
+        """
         self.move_to(x)
-        self._upper = np.maximum(self.d, self.C @ x) + FEASIBILITY_TOL
+        self._stack_pending()
+        self._upper = None
+
+    def _bounds(self) -> np.ndarray:
+        """The bounds ``_upper`` of the rows stacked so far (see :meth:`move_to_solution`)."""
+        if self._upper is None:  # x is still the piqp point: any move is checked here first
+            self._upper = np.maximum(self._d, self._C @ self.x) + FEASIBILITY_TOL
+        return self._upper
 
     def project(self, matrix: np.ndarray) -> np.ndarray:
         return matrix if self.basis is None else matrix @ self.basis
@@ -136,7 +149,7 @@ class _Descent:
     def admits(self, x: np.ndarray) -> bool:
         """Whether x exceeds no kept bound by more than the current point does (+ tolerance)."""
         C = self.C
-        return np.count_nonzero(C @ x <= self._upper) == C.shape[0]
+        return np.count_nonzero(C @ x <= self._bounds()) == C.shape[0]
 
     def restricted(
         self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
