@@ -215,3 +215,30 @@ def test_objectives_of_any_scale_keep_their_rank():
         result = solve_hqp([Level(A=scale * np.eye(2), b=scale * vec(1.0, 2.0))])
         assert result.success
         np.testing.assert_allclose(result.x, [1.0, 2.0], rtol=1e-12)
+
+
+def test_rows_of_a_level_solved_by_piqp_bound_the_closed_form_steps_below():
+    # Level 1 needs piqp (its own x1 <= 1 cuts its optimum x1 = 2) and leaves x2 free; level
+    # 2's closed-form step x2 = 4 is then checked against the hard rows and level 1's row.
+    top = Level(A=row(1.0, 0.0), b=vec(2.0), C=row(1.0, 0.0), d=vec(1.0))
+    low = Level(A=row(1.0, 1.0), b=vec(5.0))
+    G, h = np.vstack((np.eye(2), -np.eye(2))), np.full(4, 10.0)
+    result = solve_hqp([top, low], G, h)
+    np.testing.assert_allclose(result.x, [1.0, 4.0], atol=TOL)
+    assert result.levels[0].iterations > 0 and result.levels[1].iterations == 0
+    tight = solve_hqp([top, low], G, vec(10.0, 3.0, 10.0, 10.0))  # x2 <= 3: piqp again
+    np.testing.assert_allclose(tight.x, [1.0, 3.0], atol=TOL)
+
+
+def test_the_hard_rows_kept_between_solves_follow_the_callers_arrays():
+    solver = HQPSolver()
+    level = [Level(A=np.eye(2), b=vec(2.0, 2.0))]
+    G, h = np.eye(2), vec(1.0, 1.0)
+    G.setflags(write=False)
+    h.setflags(write=False)
+    for _ in range(2):  # read-only: the second solve reuses the first one's bounds
+        np.testing.assert_allclose(solver.solve(level, G, h, check=False).x, [1.0, 1.0])
+    writable = vec(1.0, 1.0)
+    np.testing.assert_allclose(solver.solve(level, G, writable, check=False).x, [1.0, 1.0])
+    writable[:] = (0.5, 3.0)  # changed in place: never kept, so the new bound is used
+    np.testing.assert_allclose(solver.solve(level, G, writable, check=False).x, [0.5, 2.0])

@@ -105,9 +105,9 @@ class _Descent:
         """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
         if self._pending:
             Cs, ds, uppers = zip(*self._pending, strict=True)
+            self._upper = np.concatenate((self._bounds(), *uppers))  # before C and d grow
             self._C = np.concatenate((self._C, *Cs))
             self._d = np.concatenate((self._d, *ds))
-            self._upper = np.concatenate((self._bounds(), *uppers))
             self._pending.clear()
 
     @property
