@@ -210,7 +210,7 @@ class TransportController:
                 self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
             )
             return Level(A, b, C @ state.jx, d)
-        return Level(A=A, b=b)
+        return Level(A, b)
 
     def navigation_level(self, state: TeamState, team: Proximity | None) -> Level:
         """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
@@ -218,10 +218,10 @@ class TransportController:
         A = jacobian @ state.jx
         b = self._negated_navigation_gains * error
         if team is None or not len(team):
-            return Level(A=A, b=b)
+            return Level(A, b)
         p = self.params
         C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A=A, b=b, C=C @ state.jx, d=d)
+        return Level(A, b, C @ state.jx, d)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.

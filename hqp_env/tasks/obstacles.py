@@ -70,18 +70,16 @@ def individual_avoidance(
     owners = readings.owners
     if owners is None:
         raise ValueError("individual avoidance needs readings with owners (robot indices)")
-    if len(readings) and (
-        owners.dtype.kind not in "iu" or int(owners.min()) < 0 or int(owners.max()) >= n
-    ):
+    listed = owners.tolist()  # a few Python ints: min and max cheaper than numpy's
+    if listed and (owners.dtype.kind not in "iu" or min(listed) < 0 or max(listed) >= n):
         raise ValueError(
-            f"individual readings' owners must be robot indices in 0..{n - 1}, got "
-            f"{owners.tolist()}"
+            f"individual readings' owners must be robot indices in 0..{n - 1}, got {listed}"
         )
-    m = len(readings)
+    m = len(listed)
     rows = np.zeros((m, 2 * n))
-    index = np.arange(m)
-    rows[index, 2 * readings.owners] = -readings.normals[:, 0]
-    rows[index, 2 * readings.owners + 1] = -readings.normals[:, 1]
+    index, columns, negated = np.arange(m), 2 * owners, -readings.normals
+    rows[index, columns] = negated[:, 0]
+    rows[index, columns + 1] = negated[:, 1]
     return rows, gain * (readings.distances - safety_distance)
 
 
@@ -94,6 +92,7 @@ def team_avoidance(
             "team readings are taken from the centroid and have no owners; these look like "
             "individual readings (pass them as `individual`)"
         )
-    rows = np.empty((len(readings), n, 2))
+    m = len(readings)
+    rows = np.empty((m, n, 2))
     rows[:] = (-1.0 / n) * readings.normals[:, None, :]
-    return rows.reshape(len(readings), 2 * n), gain * (readings.distances - safety_distance)
+    return rows.reshape(m, 2 * n), gain * (readings.distances - safety_distance)
