@@ -244,15 +244,17 @@ class TransportController:
                 output without its stack.
         """
         reference = np.asarray(reference, dtype=float)
-        if reference.shape != (self.n, 2) or not np.isfinite(reference).all():
+        finite = np.count_nonzero(np.isfinite(reference)) == reference.size  # cheaper than all()
+        if reference.shape != (self.n, 2) or not finite:
             raise ValueError(
                 f"reference must be a finite (v, ω) per robot, shape ({self.n}, 2); got shape "
                 f"{reference.shape}"
             )
         if not output.levels:
             raise ValueError("output has no stack to track in; pass an output of step()")
-        if np.array_equal(reference, output.commands):
-            return output
+        commands = output.commands
+        if commands.shape == reference.shape and not np.count_nonzero(reference != commands):
+            return output  # np.array_equal, at less than half its cost
         team = output.levels[1] if len(output.levels) > 1 else Level()  # S2: its team rows
         tracking = Level(self._identity, reference.reshape(2 * self.n), team.C, team.d)
         return self._solved((output.levels[0], tracking), output.formation_error)
