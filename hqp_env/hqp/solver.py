@@ -30,6 +30,7 @@ cascade.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -287,7 +288,7 @@ class HQPSolver:
             minimum_norm_iterations = 0
             if descent.free_dimension:
                 _, minimum_norm_iterations = self._solve_level(
-                    descent, np.eye(n_x), np.zeros(n_x), None, None
+                    descent, *_minimum_norm_objective(n_x), None, None
                 )
         except (QPSolveError, DecompositionError) as failure:
             stage = f"level {len(violations)}" if len(violations) < len(checked) else "min-norm"
@@ -401,6 +402,15 @@ class HQPSolver:
 #: The violation w* of a level without inequalities (shared: it has no entry to change).
 _NO_ROWS = np.zeros(0)
 _NO_ROWS.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=8)  # a few sizes recur; an n_x² identity each
+def _minimum_norm_objective(n_x: int) -> tuple[np.ndarray, np.ndarray]:
+    """(I, 0) of the final stage's min ||x||², built once per size (read only)."""
+    identity, zero = np.eye(n_x), np.zeros(n_x)
+    identity.setflags(write=False)
+    zero.setflags(write=False)
+    return identity, zero
 
 
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
