@@ -143,7 +143,10 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
-        self._navigation_gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
+        # -(λ_p, λ_p, λ_θ): the navigation level's b is this times the error.
+        self._negated_navigation_gains = -np.array(
+            [p.position_gain, p.position_gain, p.heading_gain]
+        )
         self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
         self._identity.setflags(write=False)
         self.solver = HQPSolver()
@@ -207,18 +210,18 @@ class TransportController:
                 self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
             )
             return Level(A, b, C @ state.jx, d)
-        return Level(A=A, b=b)
+        return Level(A, b)
 
     def navigation_level(self, state: TeamState, team: Proximity | None) -> Level:
         """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
         jacobian, error = self.navigation.evaluate(state.points, state.goal)
         A = jacobian @ state.jx
-        b = -self._navigation_gains * error
+        b = self._negated_navigation_gains * error
         if team is None or not len(team):
-            return Level(A=A, b=b)
+            return Level(A, b)
         p = self.params
         C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A=A, b=b, C=C @ state.jx, d=d)
+        return Level(A, b, C @ state.jx, d)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.
@@ -241,15 +244,17 @@ class TransportController:
                 output without its stack.
         """
         reference = np.asarray(reference, dtype=float)
-        if reference.shape != (self.n, 2) or not np.isfinite(reference).all():
+        finite = np.count_nonzero(np.isfinite(reference)) == reference.size  # cheaper than all()
+        if reference.shape != (self.n, 2) or not finite:
             raise ValueError(
                 f"reference must be a finite (v, ω) per robot, shape ({self.n}, 2); got shape "
                 f"{reference.shape}"
             )
         if not output.levels:
             raise ValueError("output has no stack to track in; pass an output of step()")
-        if np.array_equal(reference, output.commands):
-            return output
+        commands = output.commands
+        if commands.shape == reference.shape and not np.count_nonzero(reference != commands):
+            return output  # np.array_equal, at less than half its cost
         team = output.levels[1] if len(output.levels) > 1 else Level()  # S2: its team rows
         tracking = Level(self._identity, reference.reshape(2 * self.n), team.C, team.d)
         return self._solved((output.levels[0], tracking), output.formation_error)
@@ -280,9 +285,10 @@ class TransportController:
             )
         if goal.shape != (3,):
             raise ValueError(f"goal must be a formation pose (x, y, psi), got shape {goal.shape}")
-        if not np.isfinite(poses).all():
-            bad = np.argwhere(~np.isfinite(poses))[0]
+        finite = np.isfinite(poses)
+        if np.count_nonzero(finite) != finite.size:  # cheaper than finite.all()
+            bad = np.argwhere(~finite)[0]
             raise ValueError(f"poses[{bad[0]}] is not finite: {poses[bad[0]].tolist()}")
-        if not np.isfinite(goal).all():
+        if not all(map(math.isfinite, goal.tolist())):  # three floats: cheaper than numpy
             raise ValueError(f"goal is not finite: {goal.tolist()}")
         return poses, goal

@@ -30,7 +30,9 @@ cascade.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import blas, lapack
@@ -50,6 +52,29 @@ RANK_TOL = 1e-10
 KEEP_SLACK = 1e-8
 
 
+class _HardRows(NamedTuple):
+    """The hard constraints as every solve starts from them (see :meth:`HQPSolver._hard_rows`).
+
+    Attributes:
+        C, d: G and h, or no rows (shapes (0, n_x) and (0,)) without hard constraints.
+        upper: d + ``FEASIBILITY_TOL``, the bounds a closed-form step may reach.
+        feasible: whether x = 0 satisfies G x <= h (to ``FEASIBILITY_TOL``).
+    """
+
+    C: np.ndarray
+    d: np.ndarray
+    upper: np.ndarray
+    feasible: bool
+
+    @classmethod
+    def of(cls, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
+        C = np.zeros((0, n_x)) if G is None else G
+        d = np.zeros(0) if h is None else h
+        upper = d + FEASIBILITY_TOL
+        upper.setflags(write=False)  # shared by the solves of a cached _HardRows
+        return cls(C, d, upper, h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL)
+
+
 class _Descent:
     """What the levels solved so far leave to the next: a point, free directions, inequalities.
 
@@ -57,31 +82,33 @@ class _Descent:
         x: optimum of the levels so far.
         basis: orthonormal N (n_x, r) of the directions that keep their optima; ``None``
             while every direction is free (N = I).
+        free_dimension: r, the number of free directions (n_x while N = I).
         C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
         feasible: whether x satisfies C x <= d (to the solver's tolerance).
         at_origin: whether x is still the starting point 0 (no level has moved it).
         _upper: max(d, C x) once x comes from piqp, else d, plus ``FEASIBILITY_TOL``: a
             closed-form step is taken when it exceeds no bound by more than x already does
-            (piqp's round-off).
+            (piqp's round-off). ``None`` until first needed after a piqp point (see
+            :meth:`move_to_solution`).
     """
 
-    def __init__(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> None:
-        self.x = np.zeros(n_x)
+    def __init__(self, hard: _HardRows) -> None:
+        self.x = np.zeros(hard.C.shape[1])
         self.at_origin = True
         self.basis: np.ndarray | None = None
-        self._C = np.zeros((0, n_x)) if G is None else G
-        self._d = np.zeros(0) if h is None else h
-        self._upper = self._d + FEASIBILITY_TOL
-        self._pending: list[tuple[np.ndarray, np.ndarray]] = []
-        self.feasible = h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL
+        self.free_dimension = hard.C.shape[1]
+        self._C, self._d = hard.C, hard.d
+        self._upper: np.ndarray | None = hard.upper
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.feasible = hard.feasible
 
     def _stack_pending(self) -> None:
         """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
         if self._pending:
-            Cs, ds = zip(*self._pending, strict=True)
-            self._C = np.vstack((self._C, *Cs))
+            Cs, ds, uppers = zip(*self._pending, strict=True)
+            self._upper = np.concatenate((self._bounds(), *uppers))  # before C and d grow
+            self._C = np.concatenate((self._C, *Cs))
             self._d = np.concatenate((self._d, *ds))
-            self._upper = np.concatenate((self._upper, *(d + FEASIBILITY_TOL for d in ds)))
             self._pending.clear()
 
     @property
@@ -99,13 +126,20 @@ class _Descent:
         self.x, self.feasible, self.at_origin = x, True, False
 
     def move_to_solution(self, x: np.ndarray) -> None:
-        """Take a point solved by piqp, which satisfies the kept rows to its tolerance."""
-        self.move_to(x)
-        self._upper = np.maximum(self.d, self.C @ x) + FEASIBILITY_TOL
+        """Take a point solved by piqp, which satisfies the kept rows to its tolerance.
 
-    @property
-    def free_dimension(self) -> int:
-        return self.x.shape[0] if self.basis is None else self.basis.shape[1]
+        The kept rows' bounds at x are computed by :meth:`_bounds` when a later step is
+        checked, which a last level solved by piqp (the common case) never asks for.
+        """
+        self.move_to(x)
+        self._stack_pending()
+        self._upper = None
+
+    def _bounds(self) -> np.ndarray:
+        """The bounds ``_upper`` of the rows stacked so far (see :meth:`move_to_solution`)."""
+        if self._upper is None:  # x is still the piqp point: any move is checked here first
+            self._upper = np.maximum(self._d, self._C @ self.x) + FEASIBILITY_TOL
+        return self._upper
 
     def project(self, matrix: np.ndarray) -> np.ndarray:
         return matrix if self.basis is None else matrix @ self.basis
@@ -116,7 +150,7 @@ class _Descent:
     def admits(self, x: np.ndarray) -> bool:
         """Whether x exceeds no kept bound by more than the current point does (+ tolerance)."""
         C = self.C
-        return bool((C @ x <= self._upper).all())
+        return np.count_nonzero(C @ x <= self._bounds()) == C.shape[0]
 
     def restricted(
         self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
@@ -132,7 +166,7 @@ class _Descent:
         """
         C_all, d_all = self.C, self.d
         if C_own is not None:
-            C_all, d_all = np.vstack((C_own, C_all)), np.concatenate((d_own, d_all))
+            C_all, d_all = np.concatenate((C_own, C_all)), np.concatenate((d_own, d_all))
         C, slack = self.project(C_all), d_all - C_all @ self.x
         if not self.feasible:
             return C, slack
@@ -140,6 +174,7 @@ class _Descent:
 
     def narrow(self, kernel: np.ndarray) -> None:
         """Keep only the free directions N @ kernel."""
+        self.free_dimension = kernel.shape[1]
         if self.basis is None:
             self.basis = kernel
         elif kernel.shape[1]:
@@ -147,9 +182,9 @@ class _Descent:
         else:  # no direction left (a full-rank level, as often the last): skip the product
             self.basis = np.zeros((self.basis.shape[0], 0))
 
-    def keep(self, C: np.ndarray, d: np.ndarray) -> None:
-        """Add rows C x <= d that every later point must satisfy."""
-        self._pending.append((C, d))
+    def keep(self, C: np.ndarray, d: np.ndarray, upper: np.ndarray) -> None:
+        """Add rows C x <= d, upper = d + ``FEASIBILITY_TOL``, that later points must satisfy."""
+        self._pending.append((C, d, upper))
 
 
 class _LeastSquaresStep:
@@ -165,7 +200,7 @@ class _LeastSquaresStep:
         self.c = b if descent.at_origin else b - A @ descent.x  # A 0 = 0 at the start
         U, s, Vt = _svd(self.M)
         # BLAS's dnrm2 scales as it sums: no overflow even for entries of 1e200.
-        rank = int(np.count_nonzero(s > RANK_TOL * blas.dnrm2(A.ravel())))
+        rank = _rank(s, blas.dnrm2(A.ravel()))
         self.z = ((self.c @ U)[:rank] / s[:rank]) @ Vt[:rank]
         self.kernel = Vt[rank:].T
 
@@ -173,7 +208,17 @@ class _LeastSquaresStep:
 def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
     """Orthonormal basis of null(M), singular values below ``RANK_TOL * scale`` taken as 0."""
     _, s, Vt = _svd(M)
-    return Vt[int(np.count_nonzero(s > RANK_TOL * scale)) :].T
+    return Vt[_rank(s, scale) :].T
+
+
+def _rank(s: np.ndarray, scale: float) -> int:
+    """How many singular values s exceed ``RANK_TOL * scale``.
+
+    Counted on Python floats: for the few values of a level, cheaper than numpy's comparison
+    and count.
+    """
+    tol = RANK_TOL * scale
+    return sum(value > tol for value in s.tolist())
 
 
 class DecompositionError(RuntimeError):
@@ -209,6 +254,7 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
+        self._hard: _HardRows | None = None
 
     def solve(
         self,
@@ -231,7 +277,7 @@ class HQPSolver:
             checked, G, h, n_x = validated_problem(levels, G, h)
         else:
             checked, n_x = list(levels), _variable_count(levels, G)
-        descent = _Descent(n_x, G, h)
+        descent = _Descent(self._hard_rows(n_x, G, h))
         violations: list[np.ndarray] = []
         iterations: list[int] = []
         try:
@@ -242,7 +288,7 @@ class HQPSolver:
             minimum_norm_iterations = 0
             if descent.free_dimension:
                 _, minimum_norm_iterations = self._solve_level(
-                    descent, np.eye(n_x), np.zeros(n_x), None, None
+                    descent, *_minimum_norm_objective(n_x), None, None
                 )
         except (QPSolveError, DecompositionError) as failure:
             stage = f"level {len(violations)}" if len(violations) < len(checked) else "min-norm"
@@ -251,6 +297,21 @@ class HQPSolver:
             return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
         trace = SolveTrace(tuple(checked), tuple(violations), tuple(iterations), G, h)
         return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm_iterations, trace=trace)
+
+    def _hard_rows(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
+        """The solve's starting rows, kept from the last solve when G and h are the same.
+
+        A controller passes the same constant wheel limits at every step: their bounds and
+        feasibility are computed once. Only read-only arrays are kept, so that the kept
+        values cannot go stale by an in-place change of G or h.
+        """
+        kept = self._hard
+        if kept is not None and kept.C is G and kept.d is h:
+            return kept
+        hard = _HardRows.of(n_x, G, h)
+        if G is not None and h is not None and not (G.flags.writeable or h.flags.writeable):
+            self._hard = hard
+        return hard
 
     def _solve_level(
         self,
@@ -261,23 +322,23 @@ class HQPSolver:
         d: np.ndarray | None,
     ) -> tuple[np.ndarray, int]:
         """Solve one level, update ``descent``; return the violation w* and piqp iterations."""
-        w = np.zeros(0 if C is None else C.shape[0])
+        w, upper = (_NO_ROWS, None) if C is None else (np.zeros(C.shape[0]), d + FEASIBILITY_TOL)
         spent = 0
         step = None
         if descent.free_dimension and A is not None:
             step = _LeastSquaresStep(descent, A, b)
-            if self._accept_closed_form(descent, step, C, d):
+            if self._accept_closed_form(descent, step, C, d, upper):
                 return w, spent
         if C is not None and not (
-            descent.feasible and (C @ descent.x <= d + FEASIBILITY_TOL).all()
+            descent.feasible and np.count_nonzero(C @ descent.x <= upper) == C.shape[0]
         ):
             w, spent = self._settle_violation(descent, C, d)
             holding = w == 0.0
-            C, d = C[holding], d[holding]
+            C, d, upper = C[holding], d[holding], upper[holding]
             step = None
             if descent.free_dimension and A is not None:
                 step = _LeastSquaresStep(descent, A, b)
-                if self._accept_closed_form(descent, step, C, d):
+                if self._accept_closed_form(descent, step, C, d, upper):
                     return w, spent
         if step is not None:
             C_rows, d_rows = descent.restricted(C, d)
@@ -287,21 +348,28 @@ class HQPSolver:
             descent.move_to_solution(descent.point(solution.x))
             descent.narrow(step.kernel)
         if C is not None:
-            descent.keep(C, d)
+            descent.keep(C, d, upper)
         return w, spent
 
     @staticmethod
     def _accept_closed_form(
-        descent: _Descent, step: _LeastSquaresStep, C: np.ndarray | None, d: np.ndarray | None
+        descent: _Descent,
+        step: _LeastSquaresStep,
+        C: np.ndarray | None,
+        d: np.ndarray | None,
+        upper: np.ndarray | None,
     ) -> bool:
-        """Take the least-squares step if it satisfies every inequality; tell whether it did."""
+        """Take the least-squares step if it satisfies every inequality; tell whether it did.
+
+        ``upper`` is d + ``FEASIBILITY_TOL`` (computed once per level by the caller).
+        """
         x = descent.point(step.z)
-        if not descent.admits(x) or (C is not None and (C @ x > d + FEASIBILITY_TOL).any()):
+        if not descent.admits(x) or (C is not None and np.count_nonzero(C @ x > upper)):
             return False
         descent.move_to(x)
         descent.narrow(step.kernel)
         if C is not None:
-            descent.keep(C, d)
+            descent.keep(C, d, upper)
         return True
 
     def _settle_violation(
@@ -317,14 +385,32 @@ class HQPSolver:
         r, m = C_own.shape[1], C_own.shape[0]
         P = np.zeros((r + m, r + m))
         P[r:, r:] = np.eye(m)
-        G = np.block([[C_own, -np.eye(m)], [C_kept, np.zeros((C_kept.shape[0], m))]])
+        # G = [[C_own, -I], [C_kept, 0]], assembled in place (np.block costs several times more)
+        G = np.zeros((m + C_kept.shape[0], r + m))
+        G[:m, :r] = C_own
+        G[:m, r:] = -np.eye(m)
+        G[m:, :r] = C_kept
         solution = self.backend.solve(P, np.zeros(r + m), G, np.concatenate((d_own, d_kept)))
         descent.move_to_solution(descent.point(solution.x[:r]))
         w = _violation(C @ descent.x - d)
         violated = w > 0.0
-        if violated.any():
+        if np.count_nonzero(violated):
             descent.narrow(_null_space(descent.project(C[violated]), float(np.linalg.norm(C))))
         return w, solution.iterations
+
+
+#: The violation w* of a level without inequalities (shared: it has no entry to change).
+_NO_ROWS = np.zeros(0)
+_NO_ROWS.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=8)  # a few sizes recur; an n_x² identity each
+def _minimum_norm_objective(n_x: int) -> tuple[np.ndarray, np.ndarray]:
+    """(I, 0) of the final stage's min ||x||², built once per size (read only)."""
+    identity, zero = np.eye(n_x), np.zeros(n_x)
+    identity.setflags(write=False)
+    zero.setflags(write=False)
+    return identity, zero
 
 
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
