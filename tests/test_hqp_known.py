@@ -231,14 +231,32 @@ def test_rows_of_a_level_solved_by_piqp_bound_the_closed_form_steps_below():
 
 
 def test_the_hard_rows_kept_between_solves_follow_the_callers_arrays():
+    # The solver keeps the bounds of the last h. Whatever happens to the caller's array
+    # between solves (unlocked, tightened and locked again; a read-only view of a base that is
+    # tightened; edited in place), every solve honours the values h has then: the
+    # unconstrained optimum (2, 2) must not pass a stale, looser bound.
     solver = HQPSolver()
     level = [Level(A=np.eye(2), b=vec(2.0, 2.0))]
-    G, h = np.eye(2), vec(1.0, 1.0)
+    G = np.eye(2)
     G.setflags(write=False)
+
+    def solved(h):
+        return solver.solve(level, G, h, check=False).x
+
+    h = vec(3.0, 3.0)
     h.setflags(write=False)
-    for _ in range(2):  # read-only: the second solve reuses the first one's bounds
-        np.testing.assert_allclose(solver.solve(level, G, h, check=False).x, [1.0, 1.0])
-    writable = vec(1.0, 1.0)
-    np.testing.assert_allclose(solver.solve(level, G, writable, check=False).x, [1.0, 1.0])
-    writable[:] = (0.5, 3.0)  # changed in place: never kept, so the new bound is used
-    np.testing.assert_allclose(solver.solve(level, G, writable, check=False).x, [0.5, 2.0])
+    np.testing.assert_allclose(solved(h), [2.0, 2.0])
+    h.setflags(write=True)
+    h[:] = (1.0, 0.5)
+    h.setflags(write=False)
+    np.testing.assert_allclose(solved(h), [1.0, 0.5])
+    base = vec(3.0, 3.0)
+    view = base[:]
+    view.setflags(write=False)
+    np.testing.assert_allclose(solved(view), [2.0, 2.0])
+    base[:] = (0.75, 0.5)
+    np.testing.assert_allclose(solved(view), [0.75, 0.5])
+    writable = vec(3.0, 3.0)
+    np.testing.assert_allclose(solved(writable), [2.0, 2.0])
+    writable[:] = (1.0, 1.0)
+    np.testing.assert_allclose(solved(writable), [1.0, 1.0])

@@ -299,19 +299,21 @@ class HQPSolver:
         return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm_iterations, trace=trace)
 
     def _hard_rows(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
-        """The solve's starting rows, kept from the last solve when G and h are the same.
+        """The solve's starting rows; their bounds kept from the last solve while h is equal.
 
-        A controller passes the same constant wheel limits at every step: their bounds and
-        feasibility are computed once. Only read-only arrays are kept, so that the kept
-        values cannot go stale by an in-place change of G or h.
+        A controller passes the same constant wheel limits at every step: the bounds
+        h + tolerance and the feasibility of x = 0 depend on h alone, so they are computed
+        again only when h's values differ from those of the last solve (compared with a
+        private copy, so that no change of the caller's array can leave them stale).
         """
         kept = self._hard
-        if kept is not None and kept.C is G and kept.d is h:
-            return kept
-        hard = _HardRows.of(n_x, G, h)
-        if G is not None and h is not None and not (G.flags.writeable or h.flags.writeable):
-            self._hard = hard
-        return hard
+        if kept is None or h is None or kept.d.shape != h.shape or not (kept.d == h).all():
+            kept = _HardRows.of(n_x, G, None if h is None else h.copy())
+            if h is not None:
+                self._hard = kept
+        return _HardRows(
+            kept.C if G is None else G, kept.d if h is None else h, kept.upper, kept.feasible
+        )
 
     def _solve_level(
         self,
