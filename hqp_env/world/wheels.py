@@ -3,15 +3,20 @@ r"""From commanded (v, ω) to the speeds the wheels really turn at (method.md se
 For each robot and control period of length T, with r the assumed wheel radius and b the
 full track (:class:`~hqp_env.params.ControllerParams`):
 
-1. speed limiter (the robot's own velocity controller, run once a period; Husky: 3 m/s² and
-   6 rad/s², :class:`~hqp_env.world.robots.RobotSpec`): the setpoint q = (v, ω) moves
-   towards the command by at most (a_max T, α_max T), elementwise,
-   q ← q + clamp(q_cmd - q, ±(a_max T, α_max T)); a command within reach is taken exactly.
-   The drive follows each such step with its own lag (0.05 s alone,
-   :mod:`hqp_env.world.robots`), so the body's acceleration stays near the limits;
-2. wheel speeds of the setpoint ω_w = (ω_l, ω_r) = ((v - b ω / 2) / r, (v + b ω / 2) / r);
-3. saturation: each wheel is clipped on its own to [ω_min, ω_max], as a motor driver does
+1. wheel speeds of the command ω_w = (ω_l, ω_r) = ((v - b ω / 2) / r, (v + b ω / 2) / r);
+2. saturation: each wheel is clipped on its own to [ω_min, ω_max], as a motor driver does
    (this can change the curvature of the path, not only the speed);
+3. speed limiter (the robot's own velocity controller, run once a period; Husky: 3 m/s² and
+   6 rad/s², :class:`~hqp_env.world.robots.RobotSpec`): its target q_cmd is the twist
+   (v, ω) of the saturated wheel speeds (the command itself when no wheel was clipped by more
+   than :data:`CLIP_TOLERANCE`), and
+   its setpoint q moves towards it by at most (a_max T, α_max T), elementwise,
+   q ← q + clamp(q_cmd - q, ±(a_max T, α_max T)); a target within reach is taken exactly.
+   Targeting what the wheels can do keeps the setpoint from winding up beyond it under a
+   command past the wheel limits. The wheels then turn at the setpoint's speeds, clipped as
+   in 2 (a setpoint between two reachable twists may leave the wheels' range). The drive
+   follows each step with its own lag (0.05 s alone, :mod:`hqp_env.world.robots`), so the
+   body's acceleration stays near the limits;
 4. first-order actuator lag τ (a disturbance, 0 = none): the wheel speeds follow
    ω(t) = ω_sat + (ω(t_0) - ω_sat) e^{-(t - t_0)/τ} exactly; each physics substep of
    length h uses the wheels' mean speed over that substep;
@@ -34,7 +39,11 @@ import numpy as np
 from hqp_env.kinematics import wheel_matrix
 from hqp_env.params import ControllerParams
 
-__all__ = ["WheelModel", "WheelPlan"]
+__all__ = ["CLIP_TOLERANCE", "WheelModel", "WheelPlan"]
+
+#: Largest clip [rad/s] of a wheel speed after which the limiter still targets the command
+#: itself: an HQP command on a wheel limit exceeds it by its solver's tolerance only.
+CLIP_TOLERANCE = 1e-6
 
 
 class WheelPlan(NamedTuple):
@@ -84,6 +93,8 @@ class WheelModel:
         self._radius = params.wheel_radius * wheel_radius_ratio[:, np.newaxis]
         # (v, ω) @ this = (ω_l, ω_r), as kinematics.wheel_speeds.
         self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width).T
+        # (ω_l, ω_r) @ this = (v, ω): the twist of wheel speeds, eq. (21) inverted.
+        self._to_twist = np.linalg.inv(self._to_wheels)
         lagged = actuator_lag > 0
         self._lagged = bool(np.any(lagged))
         decay = np.zeros_like(actuator_lag)
@@ -93,7 +104,8 @@ class WheelModel:
         self._decay = decay[:, np.newaxis]
         self._mean_gain = mean_gain[:, np.newaxis]
         self.setpoints = np.zeros((actuator_lag.shape[0], 2))
-        """The limiter's setpoints (v, ω) [m/s, rad/s] of the last period, (n, 2)."""
+        """The limiter's setpoints (v, ω) [m/s, rad/s] of the last period, (n, 2); zero
+        while neither acceleration limit is set (no limiter)."""
         self.speeds = np.zeros((actuator_lag.shape[0], 2))
         """Achieved wheel speeds (ω_l, ω_r) [rad/s] at the end of the last period, (n, 2)."""
         self.rim_speeds = self._radius * self.speeds
@@ -110,12 +122,15 @@ class WheelModel:
             The commanded wheel speeds and the rim speeds per substep; :attr:`setpoints` and
             :attr:`speeds` become those of the period (the speeds at its end).
         """
-        p = self._params
         commanded = commands @ self._to_wheels
-        limited = self._limited and self._limit(commands, substeps)
-        wheels = self.setpoints @ self._to_wheels if limited else commanded
-        # The same as np.clip, at half its cost on these small arrays.
-        saturated = np.minimum(np.maximum(wheels, p.wheel_speed_min), p.wheel_speed_max)
+        saturated = self._saturated(commanded)
+        if self._limited:
+            clipped = np.count_nonzero(saturated == commanded) < commanded.size and (
+                np.abs(saturated - commanded).max() > CLIP_TOLERANCE
+            )
+            target = saturated @ self._to_twist if clipped else commands
+            if self._limit(target, substeps):
+                saturated = self._saturated(self.setpoints @ self._to_wheels)
         if self._lagged:
             powers = self._decay[np.newaxis] ** np.arange(substeps + 1)[:, np.newaxis, np.newaxis]
             gap = self.speeds - saturated
@@ -128,22 +143,28 @@ class WheelModel:
         self.rim_speeds = saturated * self._radius
         return WheelPlan(commanded, self.rim_speeds[np.newaxis])
 
-    def _limit(self, commands: np.ndarray, substeps: int) -> bool:
-        """Move :attr:`setpoints` towards ``commands`` by one period's limited step.
+    def _saturated(self, wheels: np.ndarray) -> np.ndarray:
+        """Wheel speeds clipped to [ω_min, ω_max], each on its own."""
+        p = self._params
+        # The same as np.clip, at half its cost on these small arrays.
+        return np.minimum(np.maximum(wheels, p.wheel_speed_min), p.wheel_speed_max)
+
+    def _limit(self, target: np.ndarray, substeps: int) -> bool:
+        """Move :attr:`setpoints` towards ``target`` (v, ω) by one period's limited step.
 
         Returns:
-            Whether a setpoint fell short of its command (else they are equal, bit for bit).
+            Whether a setpoint fell short of its target (else they are equal, bit for bit).
         """
         if self._period_steps is None or self._period_steps[0] != substeps:
             step = self._rate_limits * (substeps * self._substep)
             self._period_steps = (substeps, np.tile(step, (self.setpoints.shape[0], 1)))
         reach = self._period_steps[1]
-        change = commands - self.setpoints
+        change = target - self.setpoints
         within = np.abs(change) <= reach
         # count_nonzero: the same test as .all(), at half its cost on these small arrays.
         if np.count_nonzero(within) == within.size:
-            self.setpoints = commands.copy()
+            self.setpoints = target.copy()
             return False
-        # Where the command is within reach the setpoint is the command itself, bit for bit.
-        self.setpoints = np.where(within, commands, self.setpoints + np.copysign(reach, change))
+        # Where the target is within reach the setpoint is the target itself, bit for bit.
+        self.setpoints = np.where(within, target, self.setpoints + np.copysign(reach, change))
         return True

@@ -188,17 +188,39 @@ def test_commands_within_reach_pass_through_bit_for_bit():
     assert np.array_equal(model.setpoints, far)
 
 
+def test_the_setpoint_does_not_wind_up_beyond_the_wheel_limits():
+    # 2 s of a 5 m/s command leaves the setpoint at the wheels' top speed, 6 r = 0.99 m/s,
+    # not at 5 m/s: a stop then slows the wheels at once, by 0.15 m/s a period.
+    world = World([(0.0, 0.0, 0.0)])
+    top = PARAMS.wheel_speed_max * R
+    for _ in range(40):
+        readout = world.step([(5.0, 0.0)])
+    np.testing.assert_allclose(readout.wheel_speeds_achieved, [[PARAMS.wheel_speed_max] * 2])
+    readout = world.step([(0.0, 0.0)])
+    np.testing.assert_allclose(readout.wheel_speeds_achieved, [[(top - 0.15) / R] * 2])
+    # A turn past the limits keeps its clipped curvature as the target (saturation per wheel).
+    world = World([(0.0, 0.0, 0.0)])
+    for _ in range(40):
+        readout = world.step([(2.0, 5.0)])
+    expected = np.clip(wheel_speeds(np.array([(2.0, 5.0)]), R, B), -6.0, 6.0)
+    np.testing.assert_allclose(readout.wheel_speeds_achieved, expected, rtol=1e-12)
+
+
 def reference_wheels(commands, tau: float, h: float, substeps: int):
     """Rim speeds per substep and end wheel speeds of one robot, substep by substep.
 
-    Each period the limiter moves the setpoint q by at most (3, 6) T with T = substeps h, the
-    wheels saturate, and the lag ω(t) = u + (ω_k - u) e^{-t/τ} runs on the input u held over
-    each substep.
+    Each period the limiter moves the setpoint q by at most (3, 6) T with T = substeps h
+    towards the twist of the saturated wheel speeds, the wheels saturate, and the lag
+    ω(t) = u + (ω_k - u) e^{-t/τ} runs on the input u held over each substep.
     """
     decay, step = math.exp(-h / tau), np.array([3.0, 6.0]) * substeps * h
     setpoint, speed, periods = np.zeros(2), np.zeros(2), []
     for command in commands:
-        setpoint = setpoint + np.clip(np.asarray(command) - setpoint, -step, step)
+        wheels = wheel_speeds(np.array([command]), R, B)
+        saturated = np.clip(wheels, -6.0, 6.0)
+        clipped = np.abs(saturated - wheels).max() > 1e-6
+        target = unicycle_from_wheel_speeds(saturated, R, B)[0] if clipped else command
+        setpoint = setpoint + np.clip(np.asarray(target) - setpoint, -step, step)
         u = np.clip(wheel_speeds(setpoint[np.newaxis], R, B)[0], -6.0, 6.0)
         means = []
         for _ in range(substeps):
