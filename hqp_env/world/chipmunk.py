@@ -90,14 +90,15 @@ class BodyBatch:
     velocity, force, torque, vectors as x then y; ANGLE | VELOCITY | ANGULAR_VELOCITY, for
     one, gives (θ, ẋ, ẏ, θ̇) per body. :meth:`write` sets the same fields of every body from the
     records, edited or not: a field left as read is set to its own value, which changes
-    nothing.
+    nothing but wakes the body (the world's space never lets bodies sleep).
 
     These are ``pymunk.batch``'s C iterators, which call ``cpBodyGetAngle``,
     ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
     1.9 µs around this 0.55 µs call for 9 bodies, in its own Python.
 
     Args:
-        space: the space whose bodies to read and write (they may change between reads).
+        space: the space whose bodies to read and write (bodies may be added between reads;
+            a removal moves the last body into the gap).
         fields: the fields of a record (not ``BODY_ID``).
     """
 

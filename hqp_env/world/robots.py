@@ -175,6 +175,10 @@ class WheelDrive:
         traction_scale: per-robot factor on the traction limit, shape (n,).
         substep: the physics substep h [s] the forces are held over.
 
+    Bodies may be added to the space later (the payload, at mounting), never removed: the
+    drive finds its bodies' records again when their number changes, and a removal followed
+    by an addition keeps the number but moves a body (Chipmunk fills the gap with the last).
+
     Raises:
         ValueError: if the slip stiffness is so high that a wheel's force would overshoot,
             within one substep, the slip it corrects (see :func:`check_stiffness`).

@@ -38,18 +38,13 @@ from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.readouts import Contacts, Readout, SensorReadings
 from hqp_env.world.robots import RobotSpec, WheelDrive
 from hqp_env.world.sensing import ObstacleSensor, noisy_poses
+from hqp_env.world.specs import check_positive
 from hqp_env.world.wheels import WheelModel
 
 __all__ = ["MAX_PIN_GAP", "World"]
 
 #: Farthest a pin hole may be from its robot's offset point when mounting [m] (*ours*).
 MAX_PIN_GAP = 0.1
-
-
-def _positive(value: float, name: str, hint: str) -> float:
-    if not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0 ({hint}), got {value!r}")
-    return float(value)
 
 
 def _count(value: int, name: str, hint: str) -> int:
@@ -118,19 +113,18 @@ class World:
         self._n = initial.shape[0]
         self._params = params if params is not None else ControllerParams()
         self._payload_spec = payload if payload is not None else PayloadSpec()
-        self._dt = _positive(dt, "dt", "the control period in seconds")
+        self._dt = check_positive(dt, "dt", unit="s", hint="give the control period, e.g. 0.05")
         self._substeps = _count(substeps, "substeps", "physics steps per control period")
         self._substep = self._dt / self._substeps
         self._obstacles = tuple(obstacles)
-        if not (math.isfinite(collision_slop) and collision_slop >= 0):
-            raise ValueError(f"collision_slop must be finite and >= 0 m, got {collision_slop!r}")
+        slop = check_positive(collision_slop, "collision_slop", zero_allowed=True, unit="m")
         resolved = (disturbances if disturbances is not None else Disturbances()).for_robots(
             self._n
         )
 
         self._space = pymunk.Space(threaded=False)
         self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
-        self._space.collision_slop = float(collision_slop)
+        self._space.collision_slop = slop
         spec = robot if robot is not None else RobotSpec()
         self._drive = WheelDrive(
             self._space,

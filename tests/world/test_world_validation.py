@@ -123,8 +123,9 @@ def test_disturbances_must_have_one_entry_per_robot(square_poses):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"dt": 0.0}, "dt must be a finite number > 0"),
-        ({"dt": math.nan}, "dt must be a finite number > 0"),
+        ({"dt": 0.0}, r"dt must be finite and > 0 \[s\], got 0.0; give the control period"),
+        ({"dt": math.nan}, r"dt must be finite and > 0 \[s\]"),
+        ({"dt": True}, r"dt must be a number \[s\], got True"),
         ({"substeps": 0}, "substeps must be an integer >= 1"),
         ({"substeps": 2.5}, "substeps must be an integer >= 1"),
         ({"iterations": True}, "iterations must be an integer >= 1"),
