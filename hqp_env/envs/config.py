@@ -53,7 +53,7 @@ DISTURBED_PRESET = {
 the team) and half the traction. The HQP alone still reaches its goals, with pin forces about
 ten times larger and visible wheel slip (the tests measure them). The preset adds no
 localisation noise: that is the scenario's and the ``position_noise`` / ``heading_noise``
-keywords' (see :func:`~hqp_env.envs.scenario_source.noise_thresholds`)."""
+keywords' (see :func:`~hqp_env.scenarios.thresholds.noise_thresholds`)."""
 
 
 MAX_SCALE_RATIO = 10.0
@@ -200,7 +200,7 @@ class PlantOptions:
     fields are those of :class:`~hqp_env.world.Disturbances` (one number, or one per robot,
     as a list, tuple or array); the noise fields those of :class:`~hqp_env.scenarios.Noise`.
     When a noise keyword is given, the S1/S2 switch thresholds are raised to suit the noise
-    (:func:`~hqp_env.envs.scenario_source.noise_thresholds`; never lowered).
+    (:func:`~hqp_env.scenarios.thresholds.noise_thresholds`; never lowered).
 
     Attributes:
         disturbances: ``"scenario"`` (default) or ``"disturbed"`` for

@@ -7,25 +7,16 @@ controller settings (the ``controller`` keyword and the noise rule below), then 
 options (disturbances and localisation noise) together. With the ``planner`` keyword the
 prepared scenario then gets the waypoints of :func:`~hqp_env.planning.plan_waypoints`.
 
-**Noise and the S1/S2 switch.** The controller switches stages on the formation error it
-sees, ||d - d*|| of the noisy offset points. With independent position noise of standard
-deviation σ on each offset point, each of the m = n(n - 1)/2 inter-distance errors gets a
-standard deviation of about √2 σ, so a perfect formation is seen with ||d - d*|| ≈ √(2m) σ.
-A heading error δθ moves an offset point by l δθ (l the offset length), so
-σ = √(σ_p² + (l σ_θ)²). When the environment's ``position_noise`` / ``heading_noise``
-keywords set the noise, the scenario's thresholds are raised to at least
-
-    carry_threshold = 1.3 √(2m) σ,    reform_threshold = 3 √(2m) σ
-
-(:func:`noise_thresholds`): the switch to S2 happens within a few steps once formed, and the
-noise alone does not throw the team back to S1. For n = 4 and σ = 0.034 m this gives 0.153 /
-0.353 m, the ``experiment`` scenario's own 0.15 / 0.35 m. A scenario's own thresholds are
-never lowered, and the ``controller`` keyword's values win over the rule.
+**Noise and the S1/S2 switch.** When the environment's ``position_noise`` /
+``heading_noise`` keywords set the noise, the scenario's thresholds are raised to at least
+those of :func:`~hqp_env.scenarios.thresholds.noise_thresholds` (its module gives the rule):
+the switch to S2 happens within a few steps once formed, and the noise alone does not throw
+the team back to S1. A scenario's own thresholds are never lowered, and the ``controller``
+keyword's values win over the rule.
 """
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from typing import Any, NamedTuple
@@ -38,6 +29,7 @@ from hqp_env.params import ControllerParams
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Noise, Scenario, random_scenario, resolve_scenario
 from hqp_env.scenarios.geometry import placed_shape
+from hqp_env.scenarios.thresholds import noise_thresholds
 from hqp_env.tasks import NavigationTask
 from hqp_env.world import Disturbances
 
@@ -46,33 +38,12 @@ __all__ = [
     "EpisodeScenario",
     "ScenarioSource",
     "carrying_start",
-    "noise_thresholds",
 ]
 
 _NOISE_FIELDS = {"position_noise": "position_std", "heading_noise": "heading_std"}
 _SEED_BOUND = 2**31 - 1
 DEFAULT_RANDOM_ROBOTS = 4
 """Robot count of ``scenario="random"`` when ``n_robots`` is not given."""
-CARRY_NOISE_RATIO = 1.3
-"""carry_threshold / (√(2m) sigma) of the noise rule (*ours*, module doc)."""
-REFORM_NOISE_RATIO = 3.0
-"""reform_threshold / (√(2m) sigma) of the noise rule (*ours*, module doc)."""
-
-
-def noise_thresholds(n: int, noise: Noise, offset_length: float) -> tuple[float, float]:
-    """(carry, reform) thresholds [m] that suit localisation noise (module doc).
-
-    Args:
-        n: robot count; m = n(n - 1)/2 inter-distances.
-        noise: the localisation noise (σ_p [m], σ_θ [rad]).
-        offset_length: l [m].
-
-    Returns:
-        (1.3 √(2m) σ, 3 √(2m) σ) with σ = √(σ_p² + (l σ_θ)²).
-    """
-    sigma = math.hypot(noise.position_std, offset_length * noise.heading_std)
-    seen = math.sqrt(n * (n - 1)) * sigma  # √(2m) σ
-    return CARRY_NOISE_RATIO * seen, REFORM_NOISE_RATIO * seen
 
 
 def carrying_start(scenario: Scenario) -> np.ndarray:

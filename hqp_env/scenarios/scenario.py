@@ -42,6 +42,7 @@ from hqp_env.scenarios.geometry import (
     passing_clearance,
     placed_shape,
 )
+from hqp_env.scenarios.thresholds import noise_thresholds
 from hqp_env.tasks import FormationTask, NavigationTask, wrap_angle
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
@@ -283,20 +284,31 @@ class Scenario:
 
     @property
     def params(self) -> ControllerParams:
-        """``ControllerParams(**controller)``, with the team safety distance of the payload.
+        """``ControllerParams(**controller)``, with what the scenario implies where unset.
 
-        Unless ``controller`` sets ``team_safety_distance``, it is the passing clearance of
-        :func:`~hqp_env.scenarios.geometry.passing_clearance`, which keeps the payload plate
-        clear as well as the offset points (the controller alone, not knowing the plate,
-        would take R + d_si).
+        - Unless ``controller`` sets ``team_safety_distance``, it is the passing clearance of
+          :func:`~hqp_env.scenarios.geometry.passing_clearance`, which keeps the payload plate
+          clear as well as the offset points (the controller alone, not knowing the plate,
+          would take R + d_si).
+        - With localisation noise, unless ``controller`` sets ``carry_threshold`` or
+          ``reform_threshold``, they are those of
+          :func:`~hqp_env.scenarios.thresholds.noise_thresholds` (at least the defaults):
+          the paper's 0.02 m would never be seen under noise, and the team would never
+          leave S1.
         """
         params = ControllerParams(**self.controller)
-        if params.team_safety_distance is not None:
-            return params
-        clearance = passing_clearance(
-            self.shape, self.payload.margin, params.individual_safety_distance
-        )
-        return dataclasses.replace(params, team_safety_distance=clearance)
+        implied: dict[str, float] = {}
+        if params.team_safety_distance is None:
+            implied["team_safety_distance"] = passing_clearance(
+                self.shape, self.payload.margin, params.individual_safety_distance
+            )
+        noisy = self.noise.position_std > 0 or self.noise.heading_std > 0
+        thresholds = {"carry_threshold", "reform_threshold"}
+        if noisy and not thresholds & self.controller.keys():
+            carry, reform = noise_thresholds(self.n, self.noise, params.offset_length)
+            implied["carry_threshold"] = max(params.carry_threshold, carry)
+            implied["reform_threshold"] = max(params.reform_threshold, reform)
+        return dataclasses.replace(params, **implied) if implied else params
 
     def _start_points(self) -> np.ndarray:
         """Offset points of the start robot poses [m], shape (n, 2)."""

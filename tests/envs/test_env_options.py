@@ -10,10 +10,10 @@ import pytest
 import hqp_env  # noqa: F401  (registers the ids)
 from hqp_env.envs import TransportEnv
 from hqp_env.envs.config import DISTURBED_PRESET
-from hqp_env.envs.scenario_source import noise_thresholds
 from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Noise, builtin_scenario, save_scenario
 from hqp_env.scenarios.geometry import placed_shape
+from hqp_env.scenarios.thresholds import noise_thresholds
 from hqp_env.tasks import FormationTask, NavigationTask
 
 
