@@ -29,7 +29,7 @@ from hqp_env.params import ControllerParams
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Noise, Scenario, random_scenario, resolve_scenario
 from hqp_env.scenarios.geometry import placed_shape
-from hqp_env.scenarios.thresholds import noise_thresholds
+from hqp_env.scenarios.thresholds import raised_thresholds
 from hqp_env.tasks import NavigationTask
 from hqp_env.world import Disturbances
 
@@ -78,11 +78,7 @@ def _controller(scenario: Scenario, noise: Noise | None, explicit: Mapping[str, 
         return {**scenario.controller, **explicit}
     own = scenario.params
     offset_length = explicit.get("offset_length", own.offset_length)
-    carry, reform = noise_thresholds(scenario.n, noise, offset_length)
-    raised = {
-        "carry_threshold": max(own.carry_threshold, carry),
-        "reform_threshold": max(own.reform_threshold, reform),
-    }
+    raised = raised_thresholds(own, scenario.n, noise, offset_length)
     return {**scenario.controller, **raised, **explicit}
 
 

@@ -42,7 +42,7 @@ from hqp_env.scenarios.geometry import (
     passing_clearance,
     placed_shape,
 )
-from hqp_env.scenarios.thresholds import noise_thresholds
+from hqp_env.scenarios.thresholds import raised_thresholds
 from hqp_env.tasks import FormationTask, NavigationTask, wrap_angle
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
@@ -305,9 +305,7 @@ class Scenario:
         noisy = self.noise.position_std > 0 or self.noise.heading_std > 0
         thresholds = {"carry_threshold", "reform_threshold"}
         if noisy and not thresholds & self.controller.keys():
-            carry, reform = noise_thresholds(self.n, self.noise, params.offset_length)
-            implied["carry_threshold"] = max(params.carry_threshold, carry)
-            implied["reform_threshold"] = max(params.reform_threshold, reform)
+            implied.update(raised_thresholds(params, self.n, self.noise, params.offset_length))
         return dataclasses.replace(params, **implied) if implied else params
 
     def _start_points(self) -> np.ndarray:

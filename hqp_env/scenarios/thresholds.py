@@ -24,9 +24,10 @@ import math
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from hqp_env.params import ControllerParams
     from hqp_env.scenarios.scenario import Noise
 
-__all__ = ["CARRY_NOISE_RATIO", "REFORM_NOISE_RATIO", "noise_thresholds"]
+__all__ = ["CARRY_NOISE_RATIO", "REFORM_NOISE_RATIO", "noise_thresholds", "raised_thresholds"]
 
 CARRY_NOISE_RATIO = 1.3
 """carry_threshold / (√(2m) sigma) of the noise rule (*ours*, module doc)."""
@@ -48,3 +49,14 @@ def noise_thresholds(n: int, noise: Noise, offset_length: float) -> tuple[float,
     sigma = math.hypot(noise.position_std, offset_length * noise.heading_std)
     seen = math.sqrt(n * (n - 1)) * sigma  # √(2m) σ
     return CARRY_NOISE_RATIO * seen, REFORM_NOISE_RATIO * seen
+
+
+def raised_thresholds(
+    params: ControllerParams, n: int, noise: Noise, offset_length: float
+) -> dict[str, float]:
+    """``params``' thresholds raised to at least :func:`noise_thresholds`, by field name."""
+    carry, reform = noise_thresholds(n, noise, offset_length)
+    return {
+        "carry_threshold": max(params.carry_threshold, carry),
+        "reform_threshold": max(params.reform_threshold, reform),
+    }
