@@ -1,87 +1,86 @@
-r"""Obstacle sensing by Chipmunk's point query, and localisation noise.
+r"""Obstacle sensing by compiled point queries (:mod:`hqp_env.world.point_queries`), and noise.
 
-For a query point p and an obstacle shape, Chipmunk's point query (``cpShapePointQuery``, what
-pymunk's ``Shape.point_query`` calls) returns the closest point p_o on the shape's boundary,
-the signed distance d_o (negative inside) and the gradient of the signed distance, i.e. the
-unit normal n_o in which the distance grows (method.md section 4). An obstacle of several
-convex parts gives the reading of its part with the smallest d_o (the first such part on a
-tie).
+For a query point p and an obstacle, the reading is the closest point p_o on the obstacle's
+boundary, the signed distance d_o (negative inside) and the unit normal n_o in which the
+distance grows (method.md section 4), as Chipmunk's point query (pymunk's
+``Shape.point_query``) gives them, bit for bit. An obstacle of several convex parts gives the
+reading of its part with the smallest d_o (the first such part on a tie).
 
-Every query point is tested by a direct C call (:mod:`hqp_env.world.chipmunk`), about
-0.35 µs a pair, against the obstacle parts it may be in range of: for the few obstacles of a
-mission (at most a dozen parts) that is a third of the cost of a query through the space's
-spatial index, whose pymunk wrapper calls back into Python for every shape it finds (5 points
-and 2 obstacles: 5 µs against 13 µs). A part is skipped, for four float comparisons, when the
-point lies outside the part's bounding box widened on every side by the sensor range ρ plus
-:data:`BOX_MARGIN`: the distance to the part is at least the distance to its box, so it is
-then at least ρ and the part would give no reading. The margin, far above the rounding of
-Chipmunk's distances and of the widening, makes the test exact in floating point too: the
-readings are those of querying every part, bit for bit.
+A part is skipped, for four float comparisons, when the point lies outside the part's
+bounding box widened on every side by the sensor range ρ plus :data:`BOX_MARGIN`: the
+distance to the part is at least the distance to its box, so it is then at least ρ and the
+part would give no reading. The margin, far above the rounding of the distances and of the
+widening, makes the test exact in floating point too: the readings are those of querying
+every part, bit for bit.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import pymunk
 
 from hqp_env.tasks.obstacles import Proximity
-from hqp_env.world.chipmunk import handle, new_point_query_info, shape_point_query
+from hqp_env.world.point_queries import CIRCLE, POLYGON, read_table
 from hqp_env.world.readouts import SensorReadings
 
 __all__ = ["BOX_MARGIN", "ObstacleSensor", "noisy_poses"]
 
-#: Added to the sensor range when widening the parts' bounding boxes [m]. Chipmunk's
-#: distances and the widened box edges are within a few ulp of their exact values, below
-#: 1e-9 m for coordinates up to 1e6 m, so a point outside a widened box is at a computed
-#: distance >= ρ from the part.
+#: Added to the sensor range when widening the parts' bounding boxes [m]. The distances and
+#: the widened box edges are within a few ulp of their exact values, below 1e-9 m for
+#: coordinates up to 1e6 m, so a point outside a widened box is at a computed distance >= ρ
+#: from the part.
 BOX_MARGIN = 1e-6
-
-_Part = tuple[Any, float, float, float, float]
-"""A part's C handle and its widened box (left, bottom, right, top) [m]."""
 
 
 class ObstacleSensor:
     """Signed distances from query points to static obstacle shapes.
 
     Args:
-        obstacle_of_shape: the obstacle index of every obstacle shape (already in a space,
-            so that its position and bounding box are final).
+        obstacle_of_shape: the obstacle index of every obstacle shape (pymunk ``Circle`` or
+            ``Poly`` of radius 0, on a static body at the origin with zero angle, so that its
+            coordinates are world coordinates), already in a space, so that its bounding
+            box is final.
     """
 
     def __init__(self, obstacle_of_shape: dict[pymunk.Shape, int]) -> None:
-        parts: dict[int, list[tuple[Any, pymunk.BB]]] = {}
-        for shape, obstacle in obstacle_of_shape.items():
-            parts.setdefault(obstacle, []).append((handle(shape), shape.bb))
-        self._boxes_of_obstacle = [parts[obstacle] for obstacle in sorted(parts)]
-        self._range = math.nan  # the range self._parts_of_obstacle is widened for (none yet)
-        self._parts_of_obstacle: list[list[_Part]] = []
-        self._info = new_point_query_info()
+        ordered = sorted(obstacle_of_shape.items(), key=lambda item: item[1])  # stable
+        parts, boxes, circles, vertices = [], [], [], []
+        for shape, obstacle in ordered:
+            if isinstance(shape, pymunk.Circle):
+                parts.append((CIRCLE, len(circles), 0, obstacle))
+                circles.append((*shape.offset, shape.radius))
+            else:
+                corners = [tuple(corner) for corner in shape.get_vertices()]
+                parts.append((POLYGON, len(vertices), len(corners), obstacle))
+                vertices += corners
+            box = shape.bb
+            boxes.append((box.left, box.bottom, box.right, box.top))
+        self._parts = np.array(parts, dtype=np.int64).reshape(-1, 4)
+        self._boxes = np.array(boxes, dtype=float).reshape(-1, 4)
+        self._circles = np.array(circles, dtype=float).reshape(-1, 3)
+        self._vertices = np.array(vertices, dtype=float).reshape(-1, 2)
+        self._normals = _edge_normals(self._vertices, self._parts)
+        self._obstacles = len({obstacle for *_, obstacle in parts})
+        self._range = math.nan  # the range self._widened is widened for (none yet)
+        self._widened = self._boxes
+        self._table = np.empty((0, 6))
 
-    def _parts_for(self, sensor_range: float) -> list[list[_Part]]:
-        """Every obstacle's parts with their boxes widened by sensor_range + BOX_MARGIN."""
+    def _boxes_for(self, sensor_range: float) -> np.ndarray:
+        """Every part's bounding box widened by sensor_range + BOX_MARGIN on every side."""
         if sensor_range != self._range:  # a world senses with one range, so this is rare
             widen = sensor_range + BOX_MARGIN
-            self._parts_of_obstacle = [
-                [
-                    (part, box.left - widen, box.bottom - widen, box.right + widen, box.top + widen)
-                    for part, box in boxes
-                ]
-                for boxes in self._boxes_of_obstacle
-            ]
+            self._widened = self._boxes + np.array((-widen, -widen, widen, widen))
             self._range = sensor_range
-        return self._parts_of_obstacle
+        return self._widened
 
-    def read(
-        self, points: list[list[float]], centroid: list[float], sensor_range: float
-    ) -> SensorReadings:
+    def read(self, points: np.ndarray, sensor_range: float) -> SensorReadings:
         """One reading per (query point, obstacle) pair with d_o < sensor_range.
 
         Args:
-            points: the robots' offset points p_i (x, y) [m], finite.
-            centroid: the team's query point p_c (x, y) [m], finite.
+            points: the robots' offset points p_i (x, y) [m], finite, (n, 2) float64; the
+                team's query point is their centroid p_c = (1/n) Σ p_i.
             sensor_range: report obstacles closer than this [m] (may be ``math.inf``).
 
         Returns:
@@ -89,34 +88,45 @@ class ObstacleSensor:
             from the centroid, by obstacle; an obstacle of several parts gives the reading of
             its part with the smallest d_o (the first on a tie).
         """
-        info = self._info
-        # (query point index, d_o, p_o x, p_o y, n_o x, n_o y) per reading, one after the other.
-        rows: list[float] = []
-        parts_of_obstacle = self._parts_for(sensor_range)
-        for index, point in enumerate((*points, centroid)):
-            start = len(rows)  # where this point's readings start: in the end, the centroid's
-            x, y = point
-            for parts in parts_of_obstacle:
-                nearest, reading = sensor_range, None
-                for part, left, bottom, right, top in parts:
-                    if left < x < right and bottom < y < top:
-                        distance = shape_point_query(part, point, info)
-                        if distance < nearest:
-                            closest, normal = info.point, info.gradient
-                            nearest = distance
-                            reading = (index, distance, closest.x, closest.y, normal.x, normal.y)
-                if reading is not None:
-                    rows += reading
+        size = (points.shape[0] + 1) * self._obstacles
+        if self._table.shape[0] < size:
+            self._table = np.empty((size, 6))
+        rows, centroid_rows = read_table(
+            points,
+            sensor_range,
+            self._parts,
+            self._boxes_for(sensor_range),
+            self._circles,
+            self._vertices,
+            self._normals,
+            self._table,
+        )
         if not rows:
             return _NO_SENSOR_READINGS
-        # One flat list through np.fromiter costs half of np.array on a list of rows; both
-        # kinds of reading are rows of one (m, 6) C-ordered table.
-        table = np.fromiter(rows, float, len(rows)).reshape(-1, 6)
-        individual = start // 6
+        # A copy: the readings outlive the next call, which reuses the buffer.
+        table = self._table[:rows].copy()
         return SensorReadings(
-            individual=_proximity(table, slice(individual), with_owners=True),
-            team=_proximity(table, slice(individual, None), with_owners=False),
+            individual=_proximity(table, slice(centroid_rows), with_owners=True),
+            team=_proximity(table, slice(centroid_rows, None), with_owners=False),
         )
+
+
+def _edge_normals(vertices: np.ndarray, parts: np.ndarray) -> np.ndarray:
+    """Outward unit normal of every polygon edge (v_{i-1}, v_i), stored at vertex i, (v, 2).
+
+    n_i = rperp(v_i - v_{i-1}) / ||v_i - v_{i-1}|| for counter-clockwise vertices, with
+    rperp(x, y) = (y, -x), the length as sqrt(x² + y²) and the division as a product by its
+    inverse, as Chipmunk computes them (so readings on an edge match pymunk's bit for bit).
+    """
+    normals = np.zeros_like(vertices)
+    for kind, first, count, _ in parts.tolist():
+        if kind == POLYGON:
+            corners = vertices[first : first + count]
+            edges = corners - np.roll(corners, 1, axis=0)
+            inverse = 1.0 / np.sqrt(edges[:, 0] * edges[:, 0] + edges[:, 1] * edges[:, 1])
+            normals[first : first + count, 0] = edges[:, 1] * inverse
+            normals[first : first + count, 1] = -edges[:, 0] * inverse
+    return normals
 
 
 def _proximity(table: np.ndarray, rows: slice, with_owners: bool) -> Proximity:

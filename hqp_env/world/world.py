@@ -345,10 +345,8 @@ class World:
         source = self._readout.poses
         if poses is not None and poses is not source:  # the readout's are checked and read-only
             source = _pose_array(poses, "poses", self._n)
-        points = offset_points(source, self._params.offset_length).tolist()
-        xs, ys = zip(*points, strict=True)
-        centroid = [sum(xs) / self._n, sum(ys) / self._n]
-        return self._sensor.read(points, centroid, float(sensor_range))
+        points = offset_points(source, self._params.offset_length)
+        return self._sensor.read(points, float(sensor_range))
 
     def observed_poses(
         self, rng: np.random.Generator, position_std: float = 0.0, heading_std: float = 0.0

@@ -7,7 +7,7 @@ import pymunk
 import pytest
 
 from hqp_env.kinematics import offset_points
-from hqp_env.world import Box, Circle, Compound, Polygon, World, sensing
+from hqp_env.world import Box, Circle, Compound, Polygon, World
 from hqp_env.world.obstacles import build_shapes
 
 OBSTACLES = (
@@ -230,19 +230,11 @@ def test_readings_are_exactly_those_of_pymunks_shape_point_query():
         assert_readings_equal(world.sense(sensor_range).individual, expected)
 
 
-def test_bounding_box_test_skips_parts_but_never_changes_a_reading(monkeypatch):
+def test_bounding_box_test_never_changes_a_reading():
     """Points at about the sensor range from a part, where the box test is tightest."""
     parts = placed_parts()
     shapes = [shape for obstacle in parts for shape in obstacle]
     rng = np.random.default_rng(11)
-    calls = []
-
-    def counted(*args):
-        calls.append(args)
-        return query(*args)
-
-    query = sensing.shape_point_query
-    monkeypatch.setattr(sensing, "shape_point_query", counted)
     for sensor_range in (*rng.uniform(0.01, 4.0, 12), 1e-9, 2.0, math.inf):
         points = rng.uniform(-7.0, 8.0, (60, 2))
         if math.isfinite(sensor_range):
@@ -256,8 +248,20 @@ def test_bounding_box_test_skips_parts_but_never_changes_a_reading(monkeypatch):
             np.column_stack((points[:, 0] - 0.2, points[:, 1], np.zeros(60))), obstacles=OBSTACLES
         )
         sensed_points = offset_points(world.readout.poses, 0.2).tolist()
-        calls.clear()
         reading = world.sense(sensor_range).individual
         assert_readings_equal(reading, queried_readings(parts, sensed_points, sensor_range))
-        if sensor_range < 1.0:
-            assert len(calls) < len(sensed_points) * len(shapes) / 2
+
+
+def test_points_on_or_next_to_an_edge_read_the_edge_normal():
+    """Where (p - p_o) / d_o is inaccurate (|d_o| <= 1e-5 m) the normal is the edge's own."""
+    poses = np.array([[0.3, 0.25, 0.0], [0.3, -0.6, 0.0], [-0.6, 0.5, 0.0]])
+    x, y = offset_points(poses, 0.2).T.tolist()
+    right = x[0]  # the first point lies on the right edge, the second 1e-7 m inside it
+    square = Polygon(((right - 2.0, -1.0), (right, -1.0), (right, 1.0), (right - 2.0, 1.0)))
+    poses[1, 0] -= 1e-7
+    # The third is 0.5 m inside, below the top edge: the normal points to its closest point.
+    reading = World(poses, obstacles=(square,)).sense(1.0).individual
+    np.testing.assert_allclose(reading.distances, [0.0, -1e-7, -0.5], atol=1e-12)
+    np.testing.assert_array_equal(reading.normals[:2], [[1.0, 0.0], [1.0, 0.0]])
+    np.testing.assert_allclose(reading.points[0], (right, y[0]), atol=1e-15)
+    np.testing.assert_allclose(reading.normals[2], (0.0, 1.0), atol=1e-15)
