@@ -43,11 +43,11 @@ import numpy as np
 
 from hqp_env.controller import ControlOutput, Stage
 from hqp_env.envs.actions import largest_speeds
+from hqp_env.envs.feature_values import fill_values
 from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.simulation import Target, TransportSimulation
 from hqp_env.tasks import NavigationTask
-from hqp_env.world import Readout, SensorReadings
 
 __all__ = [
     "GOAL_SCALE",
@@ -70,8 +70,6 @@ ROBOT_FEATURES = 10
 """Columns of the per-robot table."""
 SLOT_SIZE = 3
 """Numbers per obstacle slot."""
-
-_AS_COMPLEX = np.array([1.0, 1j])  # (x, y) rows @ this = x + iy
 
 
 class Features(NamedTuple):
@@ -116,26 +114,34 @@ class FeatureBuilder:
         params = scenario.params
         self.n = scenario.n
         self.slots = slots
-        self._range = scenario.sensor_range
-        self._desired = ((scenario.shape - scenario.shape.mean(axis=0)) @ _AS_COMPLEX).tolist()
+        self._desired = scenario.shape - scenario.shape.mean(axis=0)
         reference = NavigationTask(scenario.heading_weights, scenario.shape).reference_heading
-        formation_heading = complex(math.cos(reference), -math.sin(reference))
         speed, turn_rate = largest_speeds(params).tolist()
-        # Units of the table's real columns 6 to 9: turn rate, command (v, ω), pin force.
-        self._units = (1.0 / turn_rate, 1.0 / speed, 1.0 / turn_rate, 1.0 / FORCE_SCALE)
-        self._row_factors = np.array([1.0, formation_heading, 1.0 / speed])
+        self._units = np.array(
+            (
+                math.cos(reference),
+                -math.sin(reference),
+                1.0 / speed,
+                1.0 / turn_rate,
+                1.0 / speed,
+                1.0 / turn_rate,
+                1.0 / FORCE_SCALE,
+                1.0 / ERROR_SCALE,
+                scenario.sensor_range,
+                GOAL_SCALE,
+            )
+        )
+        self._no_command = np.zeros((self.n, 2))
+        self._no_pins = np.zeros(self.n)
+        self._no_target = np.zeros(4)
+        self._target: Target | None = None  # the last target and its (x_t, y_t, ψ_t, 1.0)
+        self._target_row = self._no_target
         # Where each part of Features.values starts and ends.
         self._table_end = self.n * ROBOT_FEATURES
         self._goal_start = self._table_end + (self.n + 1) * slots * SLOT_SIZE
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
-        """The features of the simulation's current state.
-
-        Planar vectors are complex numbers x + iy here, so that R(ψ)ᵀ v is v e^{-iψ}. The
-        rotations into F are numpy's complex products; what follows them (differences,
-        scalings by a real unit, the slots) is a few Python floats per robot, cheaper than
-        numpy calls at these sizes, and the whole of :attr:`Features.values` becomes one
-        array at the end.
+        """The features of the simulation's current state (one compiled call).
 
         Args:
             simulation: the episode's simulation.
@@ -145,32 +151,35 @@ class FeatureBuilder:
         n = self.n
         readout = simulation.world.readout
         true_points = simulation.true_points()
-        x_c, y_c, psi = simulation.navigation.formation_pose(true_points).tolist()
-        to_frame = complex(math.cos(psi), -math.sin(psi))
-        # Rows: p_i - p_c [m], the heading e^{iθ_i}, the velocity [v_max], all into F below.
-        vectors = np.empty((3, n), dtype=complex)
-        points = true_points.view(complex)[:, 0]  # the rows (x, y) as x + iy
-        np.subtract(points, complex(x_c, y_c), out=vectors[0])
-        np.exp(1j * readout.poses[:, 2], out=vectors[1])
-        np.matmul(readout.velocities[:, :2], _AS_COMPLEX, out=vectors[2])
-        vectors *= (to_frame * self._row_factors)[:, None]
-        flat = self._table(vectors, readout, output)
-        flat += self._slots(simulation.true_readings(), to_frame)
+        readings = simulation.true_readings()
         target = simulation.target
-        if target is None:
-            flat += (0.0, 0.0, 0.0, 0.0)
-        else:
-            x, y, goal_psi = target.pose.tolist()
-            along = (complex(x, y) - complex(x_c, y_c)) * to_frame / GOAL_SCALE
-            heading_error = goal_psi - psi
-            flat += (along.real, along.imag, math.cos(heading_error), math.sin(heading_error))
         stage = 1.0 if simulation.controller.stage is Stage.CARRYING else 0.0
-        flat.append(stage)
-        values = np.fromiter(flat, np.float64, len(flat))  # np.array(flat)'s values, faster
+        values = np.empty(values_size(n, self.slots))
+        positions = np.empty((n, 2))
+        fill_values(
+            true_points,
+            simulation.navigation.formation_pose(true_points),
+            readout.poses,
+            readout.velocities,
+            self._no_command if output is None else output.commands,
+            self._no_pins if readout.pin_forces is None else readout.pin_forces,
+            self._desired,
+            self._units,
+            readings.individual.distances,
+            readings.individual.normals,
+            readings.individual.owners,
+            readings.team.distances,
+            readings.team.normals,
+            self._no_target if target is None else self._row_of(target),
+            stage,
+            self.slots,
+            values,
+            positions,
+        )
         slots = values[self._table_end : self._goal_start].reshape(n + 1, self.slots, SLOT_SIZE)
         return Features(
             robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
-            positions=_planar(vectors[0]),
+            positions=positions,
             robot_slots=slots[:n],
             team_slots=slots[n],
             goal=values[self._goal_start : -1],
@@ -178,69 +187,8 @@ class FeatureBuilder:
             values=values,
         )
 
-    def _table(
-        self, vectors: np.ndarray, readout: Readout, output: ControlOutput | None
-    ) -> list[float]:
-        """The per-robot table, row after row, from the rows of ``vectors`` (already in F).
-
-        A complex number times a real unit is its two parts times the unit: the values of
-        numpy's complex product with a real scalar.
-        """
-        offsets, headings, velocities = vectors.tolist()
-        turn_rates = readout.velocities[:, 2].tolist()
-        commands = [(0.0, 0.0)] * self.n if output is None else output.commands.tolist()
-        pins = [0.0] * self.n if readout.pin_forces is None else readout.pin_forces.tolist()
-        turn_unit, speed_unit, rate_unit, force_unit = self._units
-        error_unit = 1.0 / ERROR_SCALE
-        table: list[float] = []
-        for offset, desired, heading, velocity, turn_rate, (speed, rate), pin in zip(
-            offsets, self._desired, headings, velocities, turn_rates, commands, pins, strict=True
-        ):
-            error = offset - desired
-            table += (
-                error.real * error_unit,
-                error.imag * error_unit,
-                heading.real,
-                heading.imag,
-                velocity.real,
-                velocity.imag,
-                turn_rate * turn_unit,
-                speed * speed_unit,
-                rate * rate_unit,
-                pin * force_unit,
-            )
-        return table
-
-    def _slots(self, readings: SensorReadings, to_frame: complex) -> list[float]:
-        """The k nearest readings of each robot, then of the centroid, as (n + 1) k slots.
-
-        A handful of readings per step: plain Python on their lists is cheaper than numpy.
-        The centroid's readings are those of a query point n after the robots' 0 to n - 1.
-        """
-        flat = [0.0] * ((self.n + 1) * self.slots * SLOT_SIZE)
-        filled = [0] * (self.n + 1)
-        for proximity, query_point in ((readings.individual, None), (readings.team, self.n)):
-            distances = proximity.distances.tolist()
-            count = len(distances)
-            if not count:
-                continue
-            normals = proximity.normals.tolist()
-            owners = proximity.owners.tolist() if query_point is None else [query_point] * count
-            # Nearest first; each query point's first k in that order are its k nearest.
-            for index in sorted(range(count), key=distances.__getitem__):
-                query = owners[index]
-                rank = filled[query]
-                if rank == self.slots:
-                    continue
-                filled[query] = rank + 1
-                nearness = 1.0 - distances[index] / self._range
-                normal_x, normal_y = normals[index]
-                towards = complex(-normal_x, -normal_y) * to_frame * nearness
-                start = (query * self.slots + rank) * SLOT_SIZE
-                flat[start : start + SLOT_SIZE] = (towards.real, towards.imag, nearness)
-        return flat
-
-
-def _planar(values: np.ndarray) -> np.ndarray:
-    """Complex numbers (m,) as rows (x, y), (m, 2)."""
-    return values.view(np.float64).reshape(-1, 2)
+    def _row_of(self, target: Target) -> np.ndarray:
+        """(x_t, y_t, ψ_t, 1.0) of a target, made once while it stays the target."""
+        if target is not self._target:
+            self._target, self._target_row = target, np.append(target.pose, 1.0)
+        return self._target_row
