@@ -27,6 +27,7 @@ from hqp_env.controller import ControlOutput, Stage
 from hqp_env.hqp import Level
 from hqp_env.params import ControllerParams
 from hqp_env.tasks import Proximity
+from hqp_env.world.specs import check_positive
 
 __all__ = ["WeightedQPController"]
 
@@ -58,15 +59,9 @@ class WeightedQPController(BaselineController):
         formation_weight: float = 10.0,
         navigation_weight: float = 1.0,
     ) -> None:
-        for name, weight in (
-            ("formation_weight", formation_weight),
-            ("navigation_weight", navigation_weight),
-        ):
-            if not (math.isfinite(weight) and weight > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {weight!r}")
+        self.formation_weight = check_positive(formation_weight, "formation_weight")
+        self.navigation_weight = check_positive(navigation_weight, "navigation_weight")
         super().__init__(shape, heading_weights, params, edges, stage)
-        self.formation_weight = float(formation_weight)
-        self.navigation_weight = float(navigation_weight)
 
     def command(
         self, state: TeamState, individual: Proximity | None, team: Proximity | None

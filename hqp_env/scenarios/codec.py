@@ -6,7 +6,6 @@ message points at the line of the file to fix.
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import fields
@@ -20,7 +19,6 @@ __all__ = [
     "OBSTACLE_KINDS",
     "check_keys",
     "check_numbers",
-    "finite_positive",
     "float_array",
     "obstacle_from_data",
     "obstacle_to_data",
@@ -234,11 +232,3 @@ def spec_to_data(spec: object) -> dict[str, Any]:
         value = getattr(spec, field.name)
         data[field.name] = [float(v) for v in value] if isinstance(value, tuple) else float(value)
     return data
-
-
-def finite_positive(value: object, where: str, hint: str) -> float:
-    """``value`` as a float, if it is a finite number > 0."""
-    number = _number(value, where)
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"{where} must be a finite number > 0 ({hint}), got {value!r}")
-    return number

@@ -28,7 +28,6 @@ from hqp_env.params import ControllerParams
 from hqp_env.scenarios.codec import (
     check_keys,
     check_numbers,
-    finite_positive,
     float_array,
     obstacle_from_data,
     obstacle_to_data,
@@ -48,6 +47,7 @@ from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
 from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec
+from hqp_env.world.specs import check_positive
 
 __all__ = ["FORMING_TIME", "NOMINAL_SPEED", "NOMINAL_TURN_RATE", "Noise", "Scenario"]
 
@@ -217,11 +217,13 @@ class Scenario:
         if self.time_limit is not None:
             self._set(
                 "time_limit",
-                finite_positive(self.time_limit, "time_limit", "seconds; null derives one"),
+                check_positive(self.time_limit, "time_limit", unit="s", hint="null derives one"),
             )
         self._set(
             "sensor_range",
-            finite_positive(self.sensor_range, "sensor_range", "the obstacle sensing range in m"),
+            check_positive(
+                self.sensor_range, "sensor_range", unit="m", hint="the obstacle sensing range"
+            ),
         )
         if not isinstance(self.payload_mounted, (bool, np.bool_)):
             raise ValueError(f"payload_mounted must be true or false, got {self.payload_mounted!r}")

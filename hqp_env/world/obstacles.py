@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from hqp_env.world.specs import check_positive
+
 __all__ = ["Box", "Circle", "Compound", "ConvexObstacle", "Obstacle", "Polygon", "build_shapes"]
 
 
@@ -49,9 +51,7 @@ class Circle:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _finite_point(self.center, "Circle center"))
-        if not (math.isfinite(self.radius) and self.radius > 0):
-            raise ValueError(f"Circle radius must be a finite number > 0 m, got {self.radius!r}")
-        object.__setattr__(self, "radius", float(self.radius))
+        object.__setattr__(self, "radius", check_positive(self.radius, "Circle radius", unit="m"))
 
 
 @dataclass(frozen=True)

@@ -340,13 +340,12 @@ class World:
             robot index; a compound obstacle gives its closest part), and the same for the
             centroid p_c = (1/n) Σ p_i without owners.
         """
-        if not (isinstance(sensor_range, numbers.Real) and sensor_range > 0):
-            raise ValueError(f"sensor_range must be a number > 0 m (or inf), got {sensor_range!r}")
+        sensor_range = check_positive(sensor_range, "sensor_range", infinite_allowed=True, unit="m")
         source = self._readout.poses
         if poses is not None and poses is not source:  # the readout's are checked and read-only
             source = _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length)
-        return self._sensor.read(points, float(sensor_range))
+        return self._sensor.read(points, sensor_range)
 
     def observed_poses(
         self, rng: np.random.Generator, position_std: float = 0.0, heading_std: float = 0.0

@@ -139,7 +139,7 @@ def test_a_formed_team_follows_the_leader_rigidly():
 def test_bad_arguments_are_rejected_with_the_fix():
     with pytest.raises(ValueError, match=r"leader must be a robot index in 0\.\.3"):
         LeaderFollowerController(SQUARE, WEIGHTS, leader=4)
-    with pytest.raises(ValueError, match="formation_weight must be a finite number > 0"):
+    with pytest.raises(ValueError, match="formation_weight must be finite and > 0"):
         WeightedQPController(SQUARE, WEIGHTS, formation_weight=0.0)
     with pytest.raises(ValueError, match="unknown controller 'pid'; choose one of hqp"):
         make_controller("pid", builtin_scenario("sim1"))

@@ -76,7 +76,7 @@ BAD = {
     ),
     "non-positive radius": (
         _obstacle({"circle": {"center": [5, 5], "radius": 0.0}}),
-        r"obstacles\[0\]\.circle: Circle radius must be a finite number > 0",
+        r"obstacles\[0\]\.circle: Circle radius must be finite and > 0",
     ),
     "non-positive box size": (
         _obstacle({"box": {"center": [5, 5], "size": [1.0, -1.0]}}),
@@ -152,11 +152,11 @@ BAD = {
     ),
     "non-positive time limit": (
         _set("time_limit", 0.0),
-        r"time_limit must be a finite number > 0 \(seconds",
+        r"time_limit must be finite and > 0 \[s\], got 0.0; null derives one",
     ),
     "non-positive sensor range": (
         _set("sensor_range", -1.0),
-        r"sensor_range must be a finite number > 0",
+        r"sensor_range must be finite and > 0 \[m\]",
     ),
     "unknown controller key": (
         _set("controller", {"position_gian": 0.5}),
@@ -291,7 +291,7 @@ def test_with_changes_revalidates(valid_data):
     noisy = scenario.with_changes(noise=Noise(position_std=0.034))
     assert noisy.noise.position_std == 0.034 and noisy != scenario
     assert noisy.with_changes(noise=Noise()) == scenario
-    with pytest.raises(ValueError, match=r"time_limit must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"time_limit must be finite and > 0 \[s\]"):
         scenario.with_changes(time_limit=-5.0)
     with pytest.raises(ValueError, match=r"goals\[0\] .* inside obstacles\[0\]"):
         scenario.with_changes(goals=[[6.0, 6.0, 0.0]])

@@ -53,15 +53,18 @@ def test_bad_poses(poses, message):
 def test_bad_sensing_poses_and_range(world):
     with pytest.raises(ValueError, match=r"one row per robot, shape \(4, 3\)"):
         world.sense(1.0, poses=np.zeros((2, 3)))
-    for sensor_range in (0.0, -1.0, math.nan):
-        with pytest.raises(ValueError, match="sensor_range must be a number > 0"):
+    for sensor_range in (0.0, -1.0, math.nan, -math.inf):
+        with pytest.raises(ValueError, match=r"sensor_range must be finite or math.inf and > 0"):
+            world.sense(sensor_range)
+    for sensor_range in (True, "1.0", None):
+        with pytest.raises(ValueError, match=r"sensor_range must be a number \[m\]"):
             world.sense(sensor_range)
 
 
 @pytest.mark.parametrize(
     ("build", "message"),
     [
-        (lambda: Circle((0.0, 0.0), 0.0), "Circle radius must be a finite number > 0"),
+        (lambda: Circle((0.0, 0.0), 0.0), r"Circle radius must be finite and > 0 \[m\]"),
         (lambda: Circle((0.0, 0.0), -1.0), "Circle radius"),
         (lambda: Circle((0.0, math.nan), 1.0), "Circle center must be two finite numbers"),
         (lambda: Box((0.0, 0.0), (1.0, 0.0)), r"Box size must be \(length, width\) > 0"),
