@@ -39,6 +39,7 @@ from hqp_env.tasks import NavigationTask
 from hqp_env.world.obstacles import Box, Circle, Obstacle
 from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec
+from hqp_env.world.specs import check_positive
 
 __all__ = ["random_scenario"]
 
@@ -101,8 +102,7 @@ def random_scenario(
     radius_range = _interval(team_radius, "team_radius")
     distance_range = _interval(goal_distance, "goal_distance")
     for name, value in (("perturbation", perturbation), ("corridor_margin", corridor_margin)):
-        if not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} must be a finite number >= 0 m, got {value!r}")
+        check_positive(value, name, zero_allowed=True, unit="m")
 
     params = ControllerParams()
     shape = _shape(rng, n, radius_range, _spacing(params, perturbation))

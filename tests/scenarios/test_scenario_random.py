@@ -83,7 +83,7 @@ def test_counts_and_ranges_can_be_chosen():
         ({"seed": 0, "n_obstacles": -1}, r"n_obstacles must be an integer >= 0"),
         ({"seed": 0, "team_radius": (2.0, 1.0)}, r"team_radius must satisfy 0 < low <= high"),
         ({"seed": 0, "goal_distance": 5.0}, r"goal_distance must be a pair"),
-        ({"seed": 0, "perturbation": -0.1}, r"perturbation must be a finite number >= 0"),
+        ({"seed": 0, "perturbation": -0.1}, r"perturbation must be finite and >= 0 \[m\]"),
     ],
 )
 def test_bad_arguments(kwargs, message):
