@@ -39,17 +39,12 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
+from hqp_env.control_rows import INVALID_OWNER, level_rows, step_rows
 from hqp_env.hqp import HQPResult, HQPSolver, Level
 from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
-from hqp_env.tasks import (
-    FormationTask,
-    NavigationTask,
-    Proximity,
-    individual_avoidance,
-    team_avoidance,
-    wheel_limit_constraints,
-)
+from hqp_env.tasks import FormationTask, NavigationTask, Proximity, wheel_limit_constraints
+from hqp_env.tasks.obstacles import NO_OWNERS, check_team, invalid_owners, owner_indices
 
 __all__ = ["ControlOutput", "Stage", "TeamState", "TransportController"]
 
@@ -143,11 +138,14 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
-        # -(λ_p, λ_p, λ_θ): the navigation level's b is this times the error.
-        self._negated_navigation_gains = -np.array(
-            [p.position_gain, p.position_gain, p.heading_gain]
-        )
-        self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
+        m, n2 = self.formation.edges.shape[0], 2 * self.n
+        # -λ per row of the formation and navigation objectives: b = -λ ⊙ e.
+        self._formation_gains = np.full(m, -p.formation_gain)
+        self._navigation_gains = -np.array([p.position_gain, p.position_gain, p.heading_gain])
+        # The step's intermediate results (points, J_x, J_f, d - d*), which no output keeps.
+        self._scratch = (np.empty((self.n, 2)), np.empty((n2, n2)), np.empty((m, n2)), np.empty(m))
+        self._no_rows, self._no_bounds = np.empty((0, n2)), np.empty(0)  # rows of no reading
+        self._identity = np.eye(n2)  # the tracking level's A (read only)
         self._identity.setflags(write=False)
         self.solver = HQPSolver()
         self.stage = stage
@@ -175,15 +173,36 @@ class TransportController:
             The commands and diagnostics; see :class:`ControlOutput`.
 
         Raises:
-            ValueError: for poses or goal of the wrong shape or with non-finite values.
+            ValueError: for poses or goal of the wrong shape or with non-finite values, or
+                readings that are not individual (with robot owners) or team ones.
         """
-        state = self.observe(poses, goal)
-        formation_level = self.formation_level(state, individual)
+        poses, goal = self._state_arrays(poses, goal)
+        individual = _NO_INDIVIDUAL if individual is None else individual
+        team = _NO_TEAM if team is None else team
+        owners = owner_indices(individual, self.n)
+        check_team(team)
+        A_f, b_f, C_i, d_i = self._level_arrays(self._formation_gains.shape[0], individual)
+        A_n, b_n, C_t, d_t = self._level_arrays(3, team)
+        p, formation, navigation = self.params, self.formation, self.navigation
+        error_norm = step_rows(
+            poses, goal, formation.edges, formation.desired_distances,
+            navigation.centred_weights, navigation.reference_heading, p.offset_length,
+            self._formation_gains, self._navigation_gains,
+            individual.normals, owners, individual.distances,
+            p.individual_avoidance_gain, p.individual_safety_distance,
+            team.normals, team.distances, p.team_avoidance_gain, self.team_safety_distance,
+            *self._scratch, A_f, b_f, C_i, d_i, A_n, b_n, C_t, d_t,
+        )  # fmt: skip
+        if error_norm < 0.0:  # a code of step_rows: say what is wrong
+            if error_norm == INVALID_OWNER:
+                raise invalid_owners(self.n, owners)
+            self._checked_state(poses, goal)
+        self._switch_stage(error_norm)
         if self.stage is Stage.FORMING:
-            levels = (formation_level,)
+            levels = (_level(A_f, b_f, C_i, d_i),)
         else:
-            levels = (formation_level, self.navigation_level(state, team))
-        return self._solved(levels, state.error_norm)
+            levels = (Level(A_f, b_f), _level(A_n, b_n, C_t, d_t))
+        return self._solved(levels, error_norm)
 
     def observe(self, poses: np.ndarray, goal: np.ndarray | Sequence[float]) -> TeamState:
         """Check the state, evaluate the kinematics and the formation, and update the stage.
@@ -195,33 +214,62 @@ class TransportController:
         """
         poses, goal = self._checked_state(poses, goal)
         points, jx = self._kinematics.evaluate(poses)
-        formation_jacobian, formation_error = self.formation.evaluate(points)
-        error_norm = math.sqrt(formation_error @ formation_error)
+        formation_jacobian, formation_error, error_norm = self.formation.evaluate_with_norm(points)
         self._switch_stage(error_norm)
         return TeamState(poses, points, jx, formation_jacobian, formation_error, error_norm, goal)
 
     def formation_level(self, state: TeamState, individual: Proximity | None) -> Level:
         """Min ||J_f J_x u + λ_f (d - d*)||², with the individual avoidance rows in S1."""
-        p = self.params
-        A = state.formation_jacobian @ state.jx
-        b = -p.formation_gain * state.formation_error
-        if self.stage is Stage.FORMING and individual is not None and len(individual):
-            C, d = individual_avoidance(
-                self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
-            )
-            return Level(A, b, C @ state.jx, d)
-        return Level(A, b)
+        if self.stage is not Stage.FORMING or individual is None:
+            individual = _NO_INDIVIDUAL
+        return self._level(
+            state.formation_jacobian, state.formation_error, self._formation_gains, state.jx,
+            individual, owner_indices(individual, self.n), self.params.individual_avoidance_gain,
+            self.params.individual_safety_distance,
+        )  # fmt: skip
 
     def navigation_level(self, state: TeamState, team: Proximity | None) -> Level:
         """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
+        team = _NO_TEAM if team is None else team
+        check_team(team)
         jacobian, error = self.navigation.evaluate(state.points, state.goal)
-        A = jacobian @ state.jx
-        b = self._negated_navigation_gains * error
-        if team is None or not len(team):
-            return Level(A, b)
-        p = self.params
-        C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A, b, C @ state.jx, d)
+        return self._level(
+            jacobian, error, self._navigation_gains, state.jx, team, NO_OWNERS,
+            self.params.team_avoidance_gain, self.team_safety_distance,
+        )  # fmt: skip
+
+    def _level(
+        self,
+        jacobian: np.ndarray,
+        error: np.ndarray,
+        negated_gains: np.ndarray,
+        jx: np.ndarray,
+        readings: Proximity,
+        owners: np.ndarray,
+        gain: float,
+        safety_distance: float,
+    ) -> Level:
+        """A task's level (:func:`~hqp_env.control_rows.level_rows`) with the readings' rows."""
+        A, b, C, d = self._level_arrays(error.shape[0], readings)
+        if not level_rows(
+            jacobian, error, negated_gains, jx, readings.normals, owners, readings.distances,
+            gain, safety_distance, A, b, C, d,
+        ):  # fmt: skip
+            raise invalid_owners(self.n, owners)
+        return _level(A, b, C, d)
+
+    def _level_arrays(
+        self, rows: int, readings: Proximity
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """New A (rows, 2n), b, C (one row per reading, 2n) and d for a level to fill.
+
+        New at every step, as the solver's result and the output keep them.
+        """
+        A, b = np.empty((rows, 2 * self.n)), np.empty(rows)
+        k = readings.distances.shape[0]
+        if not k:
+            return A, b, self._no_rows, self._no_bounds
+        return A, b, np.empty((k, 2 * self.n)), np.empty(k)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.
@@ -273,11 +321,12 @@ class TransportController:
         elif self.stage is Stage.CARRYING and error_norm > self.params.reform_threshold:
             self.stage = Stage.FORMING
 
-    def _checked_state(
+    def _state_arrays(
         self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
     ) -> tuple[np.ndarray, np.ndarray]:
-        poses = np.asarray(poses, dtype=float)
-        goal = np.asarray(goal, dtype=float)
+        """Poses and goal as float arrays of the right shapes (the kernel checks the values)."""
+        poses = np.asarray(poses, dtype=np.float64)
+        goal = np.asarray(goal, dtype=np.float64)
         if poses.shape != (self.n, 3):
             raise ValueError(
                 f"poses must have shape ({self.n}, 3) for the {self.n} robots of the shape, "
@@ -285,6 +334,13 @@ class TransportController:
             )
         if goal.shape != (3,):
             raise ValueError(f"goal must be a formation pose (x, y, psi), got shape {goal.shape}")
+        return poses, goal
+
+    def _checked_state(
+        self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_state_arrays`, with the values checked to be finite."""
+        poses, goal = self._state_arrays(poses, goal)
         finite = np.isfinite(poses)
         if np.count_nonzero(finite) != finite.size:  # cheaper than finite.all()
             bad = np.argwhere(~finite)[0]
@@ -292,3 +348,12 @@ class TransportController:
         if not all(map(math.isfinite, goal.tolist())):  # three floats: cheaper than numpy
             raise ValueError(f"goal is not finite: {goal.tolist()}")
         return poses, goal
+
+
+def _level(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray) -> Level:
+    """Level(A, b, C, d), without (C, d) when there is no row."""
+    return Level(A, b, C, d) if C.shape[0] else Level(A, b)
+
+
+_NO_INDIVIDUAL = Proximity.empty(with_owners=True)
+_NO_TEAM = Proximity.empty(with_owners=False)

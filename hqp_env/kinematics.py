@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hqp_env.control_rows import offset_kinematics
+
 __all__ = [
     "OffsetKinematics",
     "offset_jacobian_blocks",
@@ -26,18 +28,12 @@ __all__ = [
 ]
 
 
-def _unit_headings(theta: np.ndarray) -> np.ndarray:
-    """(cos θ_i, sin θ_i) row by row, shape (n, 2), for angles of shape (n,).
-
-    e^{iθ} viewed as floats is (cos θ, sin θ): one ufunc for both, with the values of
-    ``np.cos`` and ``np.sin``, at half the cost of computing and stacking them apart.
-    """
-    return np.exp(1j * theta).view(np.float64).reshape(theta.shape[0], 2)
-
-
 def offset_points(poses: np.ndarray, offset_length: float) -> np.ndarray:
     """Offset points p_i [m], shape (n, 2), of robot poses of shape (n, 3), eq. (4)."""
-    return poses[:, :2] + offset_length * _unit_headings(poses[:, 2])
+    poses = _checked_poses(poses)
+    points = np.empty((poses.shape[0], 2))
+    offset_kinematics(poses, offset_length, points, _NO_JACOBIAN)
+    return points
 
 
 def offset_jacobian_blocks(theta: np.ndarray, offset_length: float) -> np.ndarray:
@@ -80,10 +76,7 @@ def unicycle_from_wheel_speeds(
 
 
 class OffsetKinematics:
-    """Offset points and J_x of n robots in one pass, for the control loop.
-
-    The offset points of :func:`offset_points` and J_x, with the cosines computed once and
-    J_x's 4n non-zeros written through indices prepared at construction.
+    """Offset points and J_x of n robots in one compiled pass, for the control loop.
 
     Args:
         n: number of robots.
@@ -93,16 +86,23 @@ class OffsetKinematics:
     def __init__(self, n: int, offset_length: float) -> None:
         self.n = n
         self.offset_length = offset_length
-        corner = np.arange(n) * (4 * n + 2)  # flat index of (2i, 2i) in a (2n, 2n) array
-        # Flat indices of B(θ_i)'s entries (00, 01, 10, 11), robot after robot.
-        self._nonzeros = (corner[:, None] + np.array([0, 1, 2 * n, 2 * n + 1])).ravel()
-        # (cos θ, sin θ) @ this = (cos θ, -l sin θ, sin θ, l cos θ), B(θ) row by row.
-        self._entries = np.array([[1.0, 0.0, 0.0, offset_length], [0.0, -offset_length, 1.0, 0.0]])
 
     def evaluate(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Offset points p_i [m], shape (n, 2), and J_x, shape (2n, 2n), of poses (n, 3)."""
-        heading = _unit_headings(poses[:, 2])
-        points = poses[:, :2] + self.offset_length * heading
-        jx = np.zeros(4 * self.n * self.n)
-        jx[self._nonzeros] = (heading @ self._entries).ravel()
-        return points, jx.reshape(2 * self.n, 2 * self.n)
+        poses = _checked_poses(poses)
+        n = poses.shape[0]
+        points, jx = np.empty((n, 2)), np.empty((2 * n, 2 * n))
+        offset_kinematics(poses, self.offset_length, points, jx)
+        return points, jx
+
+
+#: The J_x argument of ``offset_kinematics`` that asks for the points alone.
+_NO_JACOBIAN = np.empty((0, 0))
+
+
+def _checked_poses(poses: np.ndarray) -> np.ndarray:
+    """Poses as float64 of shape (n, 3), which the compiled kernel relies on."""
+    poses = np.asarray(poses, dtype=np.float64)
+    if poses.ndim != 2 or poses.shape[1] != 3:
+        raise ValueError(f"poses must have shape (n, 3), got {poses.shape}")
+    return poses

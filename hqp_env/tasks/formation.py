@@ -15,11 +15,9 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["FormationTask", "complete_edges", "minimally_rigid_edges"]
+from hqp_env.control_rows import COINCIDENT_DISTANCE, formation_rows
 
-#: Two points closer than this [m] have no defined direction: their row is zero.
-COINCIDENT_DISTANCE = 1e-9
-_PAIR_SUM = np.ones(2)
+__all__ = ["COINCIDENT_DISTANCE", "FormationTask", "complete_edges", "minimally_rigid_edges"]
 
 
 def complete_edges(n: int) -> np.ndarray:
@@ -107,12 +105,7 @@ class FormationTask:
         self.n = q.shape[0]
         self.edges = self._edge_array(edges)
         self.desired_distances = np.linalg.norm(q[self.edges[:, 1]] - q[self.edges[:, 0]], axis=1)
-        # Incidence matrix D (m, n): p_j - p_i = D p for edge (i, j).
-        self._incidence = np.zeros((self.edges.shape[0], self.n))
-        rows = np.arange(self.edges.shape[0])
-        self._incidence[rows, self.edges[:, 0]] = -1.0
-        self._incidence[rows, self.edges[:, 1]] = 1.0
-        self._incidence_3d = self._incidence[:, :, None]
+        self._no_distances = np.zeros(self.edges.shape[0])  # d* of distances(): d - 0 = d
         self._check_rigid()
 
     def _edge_array(self, edges: object) -> np.ndarray:
@@ -145,12 +138,11 @@ class FormationTask:
 
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Inter-distances d_ij [m] over the edge set, shape (m,), for points of shape (n, 2)."""
-        diff = self._incidence @ points
-        return np.sqrt((diff * diff) @ _PAIR_SUM)
+        return self._rows(points, self._no_distances, with_jacobian=False)[1]
 
     def error(self, points: np.ndarray) -> np.ndarray:
         """The task's error e = d - d* [m], shape (m,), alone: :meth:`evaluate` without J_f."""
-        return self.distances(points) - self.desired_distances
+        return self._rows(points, self.desired_distances, with_jacobian=False)[1]
 
     def evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task at the offset points.
@@ -162,13 +154,21 @@ class FormationTask:
             ``(J_f, e)``: J_f of shape (m, 2n) with ḋ = J_f ṗ, and e = d - d* [m], shape (m,).
             Rows of coincident pairs are zero (their direction is undefined).
         """
-        diff = self._incidence @ points
-        dist = np.sqrt((diff * diff) @ _PAIR_SUM)
-        if not np.count_nonzero(dist < COINCIDENT_DISTANCE):  # cheaper than dist.min()
-            unit = diff / dist[:, None]
-        else:
-            unit = diff / np.maximum(dist, COINCIDENT_DISTANCE)[:, None]
-            unit[dist < COINCIDENT_DISTANCE] = 0.0
-        # Row of edge (i, j): -n_ij in the columns of p_i, +n_ij in those of p_j.
-        jacobian = (self._incidence_3d * unit[:, None, :]).reshape(self.edges.shape[0], -1)
-        return jacobian, dist - self.desired_distances
+        return self._rows(points, self.desired_distances, with_jacobian=True)[:2]
+
+    def evaluate_with_norm(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """:meth:`evaluate` and ||d - d*|| [m]: ``(J_f, e, ||e||)``."""
+        return self._rows(points, self.desired_distances, with_jacobian=True)
+
+    def _rows(
+        self, points: np.ndarray, desired: np.ndarray, with_jacobian: bool
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """(J_f or no rows, d - desired, its norm) by the compiled kernel."""
+        points = np.asarray(points, dtype=np.float64)
+        if points.shape != (self.n, 2):
+            raise ValueError(f"points must have shape ({self.n}, 2), got {points.shape}")
+        m = self.edges.shape[0]
+        jacobian = np.empty((m, 2 * self.n) if with_jacobian else (0, 0))
+        error = np.empty(m)
+        norm = formation_rows(points, self.edges, desired, jacobian, error)
+        return jacobian, error, norm

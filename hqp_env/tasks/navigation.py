@@ -17,6 +17,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hqp_env.control_rows import navigation_rows
+
 __all__ = ["NavigationTask", "wrap_angle"]
 
 
@@ -60,34 +62,29 @@ class NavigationTask:
         self.n = n
         a.setflags(write=False)
         self.heading_weights = a
-        self._w = a - 1.0 / n
-        if np.abs(self._w).max() < 1e-9:
+        #: Centred heading weights w_i = a_i - 1/n, shape (n,), read only.
+        self.centred_weights = a - 1.0 / n
+        self.centred_weights.setflags(write=False)
+        if np.abs(self.centred_weights).max() < 1e-9:
             raise ValueError(
                 "heading_weights are all 1/n, so the heading point is the centroid and the "
                 "heading is undefined; weight the robots at the front more (e.g. a_1 = a_2 = 1/2)"
             )
-        s = self._w @ q
+        s = self.centred_weights @ q
         if np.hypot(s[0], s[1]) < 1e-9:
             raise ValueError(
                 "with these heading_weights the heading point coincides with the centroid of "
                 "the shape, so the heading is undefined; choose weights of robots on one side"
             )
         self.reference_heading = math.atan2(s[1], s[0])
-        # Rows (1/n, ..., 1/n) and w: (p_c, S) = moments @ points.
-        self._moments = np.vstack((np.full(n, 1.0 / n), self._w))
-        self._w_pairs = np.repeat(self._w[:, None], 2, axis=1)
-        self._jacobian = np.zeros((3, 2 * n))
-        self._jacobian[0, 0::2] = 1.0 / n
-        self._jacobian[1, 1::2] = 1.0 / n
 
     def formation_pose(self, points: np.ndarray) -> np.ndarray:
         """Formation pose (x_c, y_c, ψ) [m, m, rad] of offset points of shape (n, 2)."""
-        (xc, yc), (sx, sy) = (self._moments @ points).tolist()
-        return np.array([xc, yc, _wrap(math.atan2(sy, sx) - self.reference_heading)])
+        return self._rows(points, _ORIGIN, with_jacobian=False)[1]  # the error to pose 0
 
     def error(self, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """The error e of :meth:`evaluate` alone (without J_n), shape (3,)."""
-        return self._error((self._moments @ points).tolist(), goal)
+        return self._rows(points, goal, with_jacobian=False)[1]
 
     def evaluate(self, points: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian and error of the task.
@@ -101,22 +98,24 @@ class NavigationTask:
             e = (p_c - p_d, wrap(ψ - ψ_d)), shape (3,). Where S = 0 (the heading is undefined)
             the heading row is zero.
         """
-        moments = (self._moments @ points).tolist()
-        sx, sy = moments[1]
-        s_sq = sx * sx + sy * sy
-        jacobian = self._jacobian.copy()
-        if s_sq > 1e-18:
-            np.multiply(self._w_pairs, (-sy / s_sq, sx / s_sq), out=jacobian[2].reshape(self.n, 2))
-        return jacobian, self._error(moments, goal)
+        return self._rows(points, goal, with_jacobian=True)
 
-    def _error(self, moments: list[list[float]], goal: np.ndarray) -> np.ndarray:
-        """The error e from the rows (p_c, S) of ``moments @ points``."""
-        (xc, yc), (sx, sy) = moments
-        gx, gy, gpsi = goal.tolist()
-        heading_error = _wrap(math.atan2(sy, sx) - self.reference_heading - gpsi)
-        return np.array([xc - gx, yc - gy, heading_error])
+    def _rows(
+        self, points: np.ndarray, goal: np.ndarray, with_jacobian: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(J_n or no rows, e) by the compiled kernel, for checked points and goal."""
+        points = np.asarray(points, dtype=np.float64)
+        goal = np.asarray(goal, dtype=np.float64)
+        if points.shape != (self.n, 2) or goal.shape != (3,):
+            raise ValueError(
+                f"points must have shape ({self.n}, 2) and the goal (3,), got {points.shape} "
+                f"and {goal.shape}"
+            )
+        jacobian = np.empty((3, 2 * self.n) if with_jacobian else (0, 0))
+        error = np.empty(3)
+        navigation_rows(points, self.centred_weights, self.reference_heading, goal, jacobian, error)
+        return jacobian, error
 
 
-def _wrap(angle: float) -> float:
-    """wrap_angle for a Python float (cheaper than the numpy ufuncs)."""
-    return math.pi - (math.pi - angle) % (2.0 * math.pi)
+#: The goal whose error is the formation pose: (x_c - 0, y_c - 0, wrap(θ_c - θ_0 - 0)).
+_ORIGIN = np.zeros(3)

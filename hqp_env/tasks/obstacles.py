@@ -20,7 +20,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Proximity", "individual_avoidance", "team_avoidance"]
+from hqp_env.control_rows import avoidance_rows
+
+__all__ = [
+    "NO_OWNERS",
+    "Proximity",
+    "check_team",
+    "individual_avoidance",
+    "invalid_owners",
+    "owner_indices",
+    "team_avoidance",
+]
 
 
 @dataclass(frozen=True)
@@ -41,6 +51,8 @@ class Proximity:
     owners: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        for name in ("points", "distances", "normals"):  # the compiled rows take float64
+            object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=np.float64))
         m = self.distances.shape[0]
         if self.points.shape != (m, 2) or self.normals.shape != (m, 2):
             raise ValueError(
@@ -67,32 +79,60 @@ def individual_avoidance(
     n: int, readings: Proximity, gain: float, safety_distance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows -n_oi^T ṗ_i <= λ_oi (d_oi - d_si) for every reading, as (C of shape (m, 2n), d)."""
-    owners = readings.owners
-    if owners is None:
-        raise ValueError("individual avoidance needs readings with owners (robot indices)")
-    listed = owners.tolist()  # a few Python ints: min and max cheaper than numpy's
-    if listed and (owners.dtype.kind not in "iu" or min(listed) < 0 or max(listed) >= n):
-        raise ValueError(
-            f"individual readings' owners must be robot indices in 0..{n - 1}, got {listed}"
-        )
-    m = len(listed)
-    rows = np.zeros((m, 2 * n))
-    index, columns, negated = np.arange(m), 2 * owners, -readings.normals
-    rows[index, columns] = negated[:, 0]
-    rows[index, columns + 1] = negated[:, 1]
-    return rows, gain * (readings.distances - safety_distance)
+    owners = owner_indices(readings, n)
+    rows, bounds = np.empty((len(readings), 2 * n)), np.empty(len(readings))
+    if not avoidance_rows(
+        readings.normals, owners, readings.distances, gain, safety_distance, rows, bounds
+    ):
+        raise invalid_owners(n, owners)
+    return rows, bounds
 
 
 def team_avoidance(
     n: int, readings: Proximity, gain: float, safety_distance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Rows -n_ot^T ṗ_c <= λ_ot (d_ot - d_st) for every reading, as (C of shape (m, 2n), d)."""
+    check_team(readings)
+    rows, bounds = np.empty((len(readings), 2 * n)), np.empty(len(readings))
+    avoidance_rows(
+        readings.normals, NO_OWNERS, readings.distances, gain, safety_distance, rows, bounds
+    )
+    return rows, bounds
+
+
+#: The owners argument of ``avoidance_rows`` for team readings (none: the centroid's).
+NO_OWNERS = np.zeros(0, dtype=np.intp)
+
+
+def owner_indices(readings: Proximity, n: int) -> np.ndarray:
+    """The owners of individual readings as intp indices (the kernel's type), for n robots.
+
+    The kernel checks their range (0..n-1).
+
+    Raises:
+        ValueError: for readings without owners or with owners that are not integers.
+    """
+    owners = readings.owners
+    if owners is None:
+        raise ValueError("individual avoidance needs readings with owners (robot indices)")
+    if owners.dtype != np.intp:
+        if owners.dtype.kind not in "iu":
+            raise invalid_owners(n, owners)
+        owners = owners.astype(np.intp)
+    return owners
+
+
+def check_team(readings: Proximity) -> None:
+    """Raise ValueError if team readings carry owners (individual readings passed as team)."""
     if readings.owners is not None:
         raise ValueError(
             "team readings are taken from the centroid and have no owners; these look like "
             "individual readings (pass them as `individual`)"
         )
-    m = len(readings)
-    rows = np.empty((m, n, 2))
-    rows[:] = (-1.0 / n) * readings.normals[:, None, :]
-    return rows.reshape(m, 2 * n), gain * (readings.distances - safety_distance)
+
+
+def invalid_owners(n: int, owners: np.ndarray) -> ValueError:
+    """The error for owners that are not robot indices in 0..n-1."""
+    return ValueError(
+        f"individual readings' owners must be robot indices in 0..{n - 1}, got {owners.tolist()}"
+    )
