@@ -230,44 +230,53 @@ def _finite_state(poses, goal):
 
 @_kernel(
     _F(
-        _IN2, _IN1, _INDEX2, _IN1, _IN1, _F, _F, _IN1, _IN1,
-        _IN2, _INDEX1, _IN1, _F, _F, _IN2, _IN1, _F, _F,
-        _OUT2, _OUT2, _OUT2, _OUT1, _OUT2, _OUT1, _OUT2, _OUT1, _OUT2, _OUT1, _OUT2, _OUT1,
+        _IN2, _IN1, _IN2, _INDEX1, _IN1, _IN2, _IN1,
+        _INDEX2, _IN1, _IN1, _F, _F, _IN1, _IN1, _F, _F, _F, _F,
+        _OUT2, _OUT1,
     )
 )  # fmt: skip
 def step_rows(
-    poses, goal, edges, desired, weights, reference_heading, offset_length,
+    poses, goal, individual_normals, individual_owners, individual_distances,
+    team_normals, team_distances,
+    edges, desired, weights, reference_heading, offset_length,
     formation_gains, navigation_gains,
-    individual_normals, individual_owners, individual_distances, individual_gain,
-    individual_safety, team_normals, team_distances, team_gain, team_safety,
-    points, jx, formation_jacobian, formation_error,
-    formation_A, formation_b, individual_C, individual_d,
-    navigation_A, navigation_b, team_C, team_d,
+    individual_gain, individual_safety, team_gain, team_safety,
+    rows, targets,
 ):  # fmt: skip
-    """Everything a control step builds before the solver, in one call; returns ||d - d*||.
+    """Every level's rows of a control step, in one call; returns ||d - d*||.
 
-    Writes the offset points and J_x (:func:`offset_kinematics`), J_f and d - d*
-    (:func:`formation_rows`), then the rows (:func:`level_rows`) of the formation level with
-    the individual avoidance rows and of the navigation level (:func:`navigation_rows`) with
-    the team avoidance rows; the gains are negated, -λ per row. Returns ``NOT_FINITE`` for
-    non-finite poses or goal and ``INVALID_OWNER`` for an individual reading's owner out of
-    0..n-1 (the outputs are then incomplete).
+    Evaluates the offset points and J_x (:func:`offset_kinematics`), J_f and d - d*
+    (:func:`formation_rows`) and the navigation task (:func:`navigation_rows`), and writes
+    (:func:`level_rows`, with the gains negated, -λ per row) the formation level with the
+    individual avoidance rows and the navigation level with the team avoidance rows, one
+    block after the other: for m edges and k_i individual and k_t team readings,
+
+    - ``rows`` (m + k_i + 3 + k_t, 2n): A_f = J_f J_x, C_i J_x, A_n = J_n J_x, C_t J_x;
+    - ``targets`` (same length): b_f = -λ_f (d - d*), d_i, b_n = -λ_n ⊙ e_n, d_t.
+
+    Returns ``NOT_FINITE`` for non-finite poses or goal and ``INVALID_OWNER`` for an
+    individual reading's owner out of 0..n-1 (the outputs are then incomplete).
     """
     if not _finite_state(poses, goal):
         return NOT_FINITE
+    n, m = poses.shape[0], edges.shape[0]
+    points, jx = np.empty((n, 2)), np.empty((2 * n, 2 * n))
+    formation_jacobian, formation_error = np.empty((m, 2 * n)), np.empty(m)
     offset_kinematics(poses, offset_length, points, jx)
     norm = formation_rows(points, edges, desired, formation_jacobian, formation_error)
+    split = m + individual_distances.shape[0]  # where the navigation level's rows start
     if not level_rows(
         formation_jacobian, formation_error, formation_gains, jx,
         individual_normals, individual_owners, individual_distances, individual_gain,
-        individual_safety, formation_A, formation_b, individual_C, individual_d,
+        individual_safety, rows[:m], targets[:m], rows[m:split], targets[m:split],
     ):  # fmt: skip
         return INVALID_OWNER
-    navigation_jacobian, navigation_error = np.empty((3, jx.shape[0])), np.empty(3)
+    navigation_jacobian, navigation_error = np.empty((3, 2 * n)), np.empty(3)
     navigation_rows(points, weights, reference_heading, goal, navigation_jacobian, navigation_error)
     level_rows(
         navigation_jacobian, navigation_error, navigation_gains, jx,
         team_normals, _NO_OWNERS, team_distances, team_gain, team_safety,
-        navigation_A, navigation_b, team_C, team_d,
+        rows[split : split + 3], targets[split : split + 3],
+        rows[split + 3 :], targets[split + 3 :],
     )  # fmt: skip
     return norm

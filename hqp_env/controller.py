@@ -40,7 +40,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from hqp_env.control_rows import INVALID_OWNER, level_rows, step_rows
-from hqp_env.hqp import HQPResult, HQPSolver, Level
+from hqp_env.hqp import HQPResult, HQPSolver, HQPStatus, Level
 from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
 from hqp_env.tasks import FormationTask, NavigationTask, Proximity, wheel_limit_constraints
@@ -138,14 +138,25 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
-        m, n2 = self.formation.edges.shape[0], 2 * self.n
+        self._pose_shape = (self.n, 3)
         # -λ per row of the formation and navigation objectives: b = -λ ⊙ e.
-        self._formation_gains = np.full(m, -p.formation_gain)
+        self._formation_gains = np.full(self.formation.edges.shape[0], -p.formation_gain)
         self._navigation_gains = -np.array([p.position_gain, p.position_gain, p.heading_gain])
-        # The step's intermediate results (points, J_x, J_f, d - d*), which no output keeps.
-        self._scratch = (np.empty((self.n, 2)), np.empty((n2, n2)), np.empty((m, n2)), np.empty(m))
-        self._no_rows, self._no_bounds = np.empty((0, n2)), np.empty(0)  # rows of no reading
-        self._identity = np.eye(n2)  # the tracking level's A (read only)
+        # step_rows's arguments after the readings.
+        self._step_model = (
+            self.formation.edges,
+            self.formation.desired_distances,
+            self.navigation.centred_weights,
+            self.navigation.reference_heading,
+            p.offset_length,
+            self._formation_gains,
+            self._navigation_gains,
+            p.individual_avoidance_gain,
+            p.individual_safety_distance,
+            p.team_avoidance_gain,
+            self.team_safety_distance,
+        )
+        self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
         self._identity.setflags(write=False)
         self.solver = HQPSolver()
         self.stage = stage
@@ -181,17 +192,15 @@ class TransportController:
         team = _NO_TEAM if team is None else team
         owners = owner_indices(individual, self.n)
         check_team(team)
-        A_f, b_f, C_i, d_i = self._level_arrays(self._formation_gains.shape[0], individual)
-        A_n, b_n, C_t, d_t = self._level_arrays(3, team)
-        p, formation, navigation = self.params, self.formation, self.navigation
+        # Both levels' rows in one block each (new at every step: the solver's result and the
+        # output keep them): A_f, C_i, A_n, C_t and b_f, d_i, b_n, d_t.
+        m = self._formation_gains.shape[0]
+        split = m + individual.distances.shape[0]
+        end = split + 3 + team.distances.shape[0]
+        rows, targets = np.empty((end, 2 * self.n)), np.empty(end)
         error_norm = step_rows(
-            poses, goal, formation.edges, formation.desired_distances,
-            navigation.centred_weights, navigation.reference_heading, p.offset_length,
-            self._formation_gains, self._navigation_gains,
-            individual.normals, owners, individual.distances,
-            p.individual_avoidance_gain, p.individual_safety_distance,
-            team.normals, team.distances, p.team_avoidance_gain, self.team_safety_distance,
-            *self._scratch, A_f, b_f, C_i, d_i, A_n, b_n, C_t, d_t,
+            poses, goal, individual.normals, owners, individual.distances,
+            team.normals, team.distances, *self._step_model, rows, targets,
         )  # fmt: skip
         if error_norm < 0.0:  # a code of step_rows: say what is wrong
             if error_norm == INVALID_OWNER:
@@ -199,9 +208,12 @@ class TransportController:
             self._checked_state(poses, goal)
         self._switch_stage(error_norm)
         if self.stage is Stage.FORMING:
-            levels = (_level(A_f, b_f, C_i, d_i),)
+            levels = (_block_level(rows, targets, 0, m, split),)
         else:
-            levels = (Level(A_f, b_f), _level(A_n, b_n, C_t, d_t))
+            levels = (
+                _block_level(rows, targets, 0, m, m),
+                _block_level(rows, targets, split, split + 3, end),
+            )
         return self._solved(levels, error_norm)
 
     def observe(self, poses: np.ndarray, goal: np.ndarray | Sequence[float]) -> TeamState:
@@ -250,26 +262,15 @@ class TransportController:
         safety_distance: float,
     ) -> Level:
         """A task's level (:func:`~hqp_env.control_rows.level_rows`) with the readings' rows."""
-        A, b, C, d = self._level_arrays(error.shape[0], readings)
+        split = error.shape[0]
+        end = split + readings.distances.shape[0]
+        rows, targets = np.empty((end, 2 * self.n)), np.empty(end)
         if not level_rows(
             jacobian, error, negated_gains, jx, readings.normals, owners, readings.distances,
-            gain, safety_distance, A, b, C, d,
+            gain, safety_distance, rows[:split], targets[:split], rows[split:], targets[split:],
         ):  # fmt: skip
             raise invalid_owners(self.n, owners)
-        return _level(A, b, C, d)
-
-    def _level_arrays(
-        self, rows: int, readings: Proximity
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """New A (rows, 2n), b, C (one row per reading, 2n) and d for a level to fill.
-
-        New at every step, as the solver's result and the output keep them.
-        """
-        A, b = np.empty((rows, 2 * self.n)), np.empty(rows)
-        k = readings.distances.shape[0]
-        if not k:
-            return A, b, self._no_rows, self._no_bounds
-        return A, b, np.empty((k, 2 * self.n)), np.empty(k)
+        return _block_level(rows, targets, 0, split, end)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.
@@ -309,11 +310,20 @@ class TransportController:
 
     def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
-        if result.success:
-            commands = result.x.reshape(self.n, 2).copy()
-        else:
-            commands = np.zeros((self.n, 2))
-        return ControlOutput(commands, self.stage, error_norm, result, not result.success, levels)
+        solved = result.status is HQPStatus.SOLVED
+        commands = result.x.reshape(self.n, 2).copy() if solved else np.zeros((self.n, 2))
+        # The fields straight into the frozen instance's __dict__: a third of the cost of
+        # the dataclass __init__ and its object.__setattr__ calls, in every control period.
+        output = object.__new__(ControlOutput)
+        vars(output).update(
+            commands=commands,
+            stage=self.stage,
+            formation_error=error_norm,
+            result=result,
+            fallback=not solved,
+            levels=levels,
+        )
+        return output
 
     def _switch_stage(self, error_norm: float) -> None:
         if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:
@@ -325,9 +335,9 @@ class TransportController:
         self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
     ) -> tuple[np.ndarray, np.ndarray]:
         """Poses and goal as float arrays of the right shapes (the kernel checks the values)."""
-        poses = np.asarray(poses, dtype=np.float64)
-        goal = np.asarray(goal, dtype=np.float64)
-        if poses.shape != (self.n, 3):
+        poses = np.asarray(poses, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        if poses.shape != self._pose_shape:
             raise ValueError(
                 f"poses must have shape ({self.n}, 3) for the {self.n} robots of the shape, "
                 f"got {poses.shape}"
@@ -350,9 +360,11 @@ class TransportController:
         return poses, goal
 
 
-def _level(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray) -> Level:
-    """Level(A, b, C, d), without (C, d) when there is no row."""
-    return Level(A, b, C, d) if C.shape[0] else Level(A, b)
+def _block_level(rows: np.ndarray, targets: np.ndarray, start: int, split: int, end: int) -> Level:
+    """The level of rows[start:end]: the objective (A, b) up to ``split``, then (C, d) if any."""
+    if split == end:
+        return Level(rows[start:end], targets[start:end])
+    return Level(rows[start:split], targets[start:split], rows[split:end], targets[split:end])
 
 
 _NO_INDIVIDUAL = Proximity.empty(with_owners=True)

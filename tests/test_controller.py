@@ -8,6 +8,7 @@ from hqp_env import ControllerParams, Stage, TransportController
 from hqp_env.hqp.piqp_backend import QPSolveError
 from hqp_env.kinematic_sim import KinematicSimulator, run_kinematic
 from hqp_env.kinematics import offset_points, wheel_speeds
+from hqp_env.tasks import Proximity, wrap_angle
 
 SQUARE = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]])  # the 2 m square
 FRONT = [0.5, 0.5, 0.0, 0.0]
@@ -230,3 +231,116 @@ def test_track_rejects_a_bad_reference():
         controller.track(output, np.zeros(8))
     with pytest.raises(ValueError, match="finite"):
         controller.track(output, np.full((4, 2), np.nan))
+
+
+def reference_stack(controller, poses, goal, individual, team):
+    """The stack of a step built with numpy from the tasks' maths, independently of the kernels."""
+    p, n = controller.params, controller.n
+    l = p.offset_length
+    points = poses[:, :2] + l * np.column_stack((np.cos(poses[:, 2]), np.sin(poses[:, 2])))
+    jx = np.zeros((2 * n, 2 * n))
+    for i, theta in enumerate(poses[:, 2]):
+        c, s = np.cos(theta), np.sin(theta)
+        jx[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [[c, -l * s], [s, l * c]]
+    jf = np.zeros((len(controller.formation.edges), 2 * n))
+    error = []
+    for row, ((i, j), desired) in enumerate(
+        zip(controller.formation.edges, controller.formation.desired_distances, strict=True)
+    ):
+        gap = points[j] - points[i]
+        jf[row, 2 * i : 2 * i + 2], jf[row, 2 * j : 2 * j + 2] = (
+            -gap / np.hypot(*gap),
+            gap / np.hypot(*gap),
+        )
+        error.append(np.hypot(*gap) - desired)
+    w = controller.navigation.heading_weights - 1.0 / n
+    s = w @ points
+    jn = np.zeros((3, 2 * n))
+    jn[0, 0::2], jn[1, 1::2] = 1.0 / n, 1.0 / n
+    jn[2, 0::2], jn[2, 1::2] = -w * s[1] / (s @ s), w * s[0] / (s @ s)
+    heading = np.arctan2(s[1], s[0]) - controller.navigation.reference_heading - goal[2]
+    navigation_error = [*(points.mean(axis=0) - goal[:2]), wrap_angle(heading)]
+    gains = np.array([p.position_gain, p.position_gain, p.heading_gain])
+    individual_rows = np.zeros((len(individual), 2 * n))
+    for row, (owner, normal) in enumerate(zip(individual.owners, individual.normals, strict=True)):
+        individual_rows[row, 2 * owner : 2 * owner + 2] = -normal
+    team_rows = np.tile(-team.normals / n, (1, n))
+    return {
+        "formation": (jf @ jx, -p.formation_gain * np.array(error)),
+        "individual": (
+            individual_rows @ jx,
+            p.individual_avoidance_gain * (individual.distances - p.individual_safety_distance),
+        ),
+        "navigation": (jn @ jx, -gains * navigation_error),
+        "team": (
+            team_rows @ jx,
+            p.team_avoidance_gain * (team.distances - controller.team_safety_distance),
+        ),
+    }
+
+
+@pytest.mark.parametrize("stage", [Stage.FORMING, Stage.CARRYING])
+def test_the_step_solves_the_stack_of_the_tasks_with_the_stages_obstacle_rows(stage):
+    controller = TransportController(SQUARE, FRONT, stage=stage)
+    poses = perturbed_start(seed=4, spread=0.02 if stage is Stage.CARRYING else 0.3)
+    l = controller.params.offset_length
+    simulator = KinematicSimulator(poses, [[0.3, 2.0], [2.5, 0.0]], [0.5, 0.4], dt=0.02)
+    individual, team = simulator.sense(l, sensor_range=5.0)
+    assert len(individual) and len(team)
+    goal = np.array([4.0, 1.0, 2.5])
+    expected = reference_stack(controller, poses, goal, individual, team)
+    output = controller.step(poses, goal, individual, team)
+    assert output.stage is stage
+    if stage is Stage.FORMING:
+        pairs = [expected["formation"] + expected["individual"]]
+    else:
+        pairs = [expected["formation"], expected["navigation"] + expected["team"]]
+    assert len(output.levels) == len(pairs)
+    for level, arrays in zip(output.levels, pairs, strict=True):
+        present = [array for array in level if array is not None]  # S2's formation has no C
+        for got, want in zip(present, arrays, strict=True):
+            np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-14)
+
+
+@pytest.mark.parametrize("stage", [Stage.FORMING, Stage.CARRYING])
+def test_the_steps_levels_are_those_of_observe_and_the_level_methods(stage):
+    controller = TransportController(SQUARE, FRONT, stage=stage)
+    twin = TransportController(SQUARE, FRONT, stage=stage)
+    poses = perturbed_start(seed=5, spread=0.02 if stage is Stage.CARRYING else 0.3)
+    simulator = KinematicSimulator(poses, [[0.0, 2.2]], [0.5], dt=0.02)
+    individual, team = simulator.sense(controller.params.offset_length, sensor_range=5.0)
+    goal = [3.0, -1.0, -2.0]
+    output = controller.step(poses, goal, individual, team)
+    state = twin.observe(poses, goal)
+    assert twin.stage is output.stage and state.error_norm == output.formation_error
+    levels = [twin.formation_level(state, individual)]
+    if stage is Stage.CARRYING:
+        levels.append(twin.navigation_level(state, team))
+    for got, want in zip(output.levels, levels, strict=True):
+        for a, b in zip(got, want, strict=True):
+            assert (a is None and b is None) or np.array_equal(a, b)
+
+
+def test_each_step_has_its_own_stack():
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    first = controller.step(perturbed_start(seed=6), [1.0, 0.0, 0.0])
+    kept = [array.copy() for level in first.levels for array in level if array is not None]
+    controller.step(perturbed_start(seed=7), [2.0, 1.0, 1.0])
+    now = [array for level in first.levels for array in level if array is not None]
+    for before, after in zip(kept, now, strict=True):
+        np.testing.assert_array_equal(before, after)
+
+
+def test_readings_of_the_wrong_kind_are_rejected_in_either_stage():
+    controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
+    poses = perturbed_start(seed=0, spread=0.0)
+    simulator = KinematicSimulator(poses, [[0.0, 2.2]], [0.5], dt=0.02)
+    individual, team = simulator.sense(controller.params.offset_length, sensor_range=5.0)
+    with pytest.raises(ValueError, match="pass them as `individual`"):
+        controller.step(poses, [0.0, 0.0, 0.0], individual, individual)
+    with pytest.raises(ValueError, match="needs readings with owners"):
+        controller.step(poses, [0.0, 0.0, 0.0], team, team)
+    stranger = Proximity(individual.points, individual.distances, individual.normals,
+                         np.full(len(individual), 4))  # fmt: skip
+    with pytest.raises(ValueError, match=r"owners must be robot indices in 0..3"):
+        controller.step(poses, [0.0, 0.0, 0.0], stranger, team)

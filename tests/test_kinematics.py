@@ -78,3 +78,25 @@ def test_wheel_limit_rows_are_the_papers_g_and_bound_both_wheels():
         wheels = wheel_speeds(u.reshape(2, 2), r, b)
         inside = bool(np.all((wheels >= -3.0) & (wheels <= 5.0)))
         assert inside == bool(np.all(G @ u <= h))
+
+
+def test_offset_points_and_jx_are_the_formulas_for_any_layout_of_poses():
+    rng = np.random.default_rng(9)
+    table = rng.uniform(-5.0, 5.0, (6, 5))
+    poses = table[:, 1:4]  # a strided view, as the world's readouts may be
+    l = 0.25
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    explicit = np.column_stack((poses[:, 0] + l * c, poses[:, 1] + l * s))
+    np.testing.assert_array_equal(offset_points(poses, l), explicit)
+    frozen = np.array(poses)
+    frozen.setflags(write=False)
+    points, jx = OffsetKinematics(6, l).evaluate(frozen)
+    np.testing.assert_array_equal(points, explicit)
+    blocks = offset_jacobian_blocks(poses[:, 2], l)
+    expected = np.zeros((12, 12))
+    for i, block in enumerate(blocks):
+        expected[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = block
+    np.testing.assert_array_equal(jx, expected)
+    np.testing.assert_array_equal(offset_points(np.zeros((2, 3), dtype=int), 1), [[1, 0], [1, 0]])
+    with pytest.raises(ValueError, match=r"poses must have shape \(n, 3\)"):
+        offset_points(np.zeros((3, 2)), l)

@@ -7,6 +7,7 @@ from hqp_env.kinematic_sim import disc_proximity
 from hqp_env.tasks import (
     FormationTask,
     NavigationTask,
+    Proximity,
     complete_edges,
     individual_avoidance,
     minimally_rigid_edges,
@@ -182,3 +183,42 @@ def test_no_sensed_obstacle_gives_no_row():
     assert len(readings) == 0
     C, d = individual_avoidance(3, readings, 1.0, 0.5)
     assert C.shape == (0, 6) and d.shape == (0,)
+
+
+def test_the_errors_are_the_formulas_and_their_norm_comes_with_them():
+    rng = np.random.default_rng(11)
+    shape = random_shape(rng, 5)
+    weights = rng.dirichlet(np.ones(5))
+    formation, navigation = FormationTask(shape), NavigationTask(weights, shape)
+    points, goal = random_shape(rng, 5), np.array([0.5, -1.0, 3.0])
+    jacobian, error, norm = formation.evaluate_with_norm(points)
+    np.testing.assert_array_equal(jacobian, formation.evaluate(points)[0])
+    assert norm == pytest.approx(np.linalg.norm(error), rel=1e-15)
+    w = weights - 1.0 / 5
+    s = w @ points
+    heading = wrap_angle(np.arctan2(s[1], s[0]) - navigation.reference_heading - goal[2])
+    expected = [*(points.mean(axis=0) - goal[:2]), heading]
+    np.testing.assert_allclose(navigation.error(points, goal), expected, rtol=0, atol=1e-14)
+    pose = navigation.formation_pose(points)
+    np.testing.assert_array_equal(pose, navigation.error(points, np.zeros(3)))
+    with pytest.raises(ValueError, match=r"points must have shape \(5, 2\)"):
+        formation.evaluate(points[:4])
+    with pytest.raises(ValueError, match=r"points must have shape \(5, 2\)"):
+        navigation.error(points, goal[:2])
+
+
+def test_avoidance_rows_are_the_normals_in_the_owners_or_the_centroids_columns():
+    readings = Proximity(
+        [[0, 0], [1, 1], [2, 2]], [1, -0.5, 2], [[1, 0], [0, -1], [0.6, 0.8]],
+        np.array([2, 0, 2], dtype=np.int32),
+    )  # fmt: skip
+    assert readings.normals.dtype == np.float64 and readings.distances.dtype == np.float64
+    C, d = individual_avoidance(3, readings, gain=2.0, safety_distance=0.5)
+    expected = np.zeros((3, 6))
+    expected[0, 4:6], expected[1, 0:2], expected[2, 4:6] = [-1, 0], [0, 1], [-0.6, -0.8]
+    np.testing.assert_array_equal(C, expected)
+    np.testing.assert_array_equal(d, [1.0, -2.0, 3.0])
+    team = Proximity(readings.points, readings.distances, readings.normals)
+    C, d = team_avoidance(3, team, gain=1.0, safety_distance=1.0)
+    np.testing.assert_allclose(C, np.tile(-readings.normals / 3, (1, 3)), rtol=1e-15)
+    np.testing.assert_array_equal(d, [0.0, -1.5, 1.0])

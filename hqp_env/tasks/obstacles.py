@@ -102,6 +102,7 @@ def team_avoidance(
 
 #: The owners argument of ``avoidance_rows`` for team readings (none: the centroid's).
 NO_OWNERS = np.zeros(0, dtype=np.intp)
+_INDEX = NO_OWNERS.dtype
 
 
 def owner_indices(readings: Proximity, n: int) -> np.ndarray:
@@ -115,7 +116,7 @@ def owner_indices(readings: Proximity, n: int) -> np.ndarray:
     owners = readings.owners
     if owners is None:
         raise ValueError("individual avoidance needs readings with owners (robot indices)")
-    if owners.dtype != np.intp:
+    if owners.dtype != _INDEX:
         if owners.dtype.kind not in "iu":
             raise invalid_owners(n, owners)
         owners = owners.astype(np.intp)
