@@ -5,11 +5,11 @@ The one implementation of the per-step formulas of :mod:`hqp_env.kinematics` and
 :func:`step_rows` chains them for :meth:`hqp_env.controller.TransportController.step`, so that a
 step needs one compiled call. Units: metres, radians, seconds.
 
-Every kernel writes into arrays the caller allocates (fresh C-ordered float64 arrays: the
-controller hands them on to the solver and to its outputs, which keep them). Inputs may have
-any strides. The signatures are explicit, so each kernel is compiled once, and the kernels
-that call each other live in this one file: numba's cache notices changes of a kernel's own
-file only.
+Every kernel writes its results into C-ordered float64 arrays that the caller allocates
+(new ones at every step: the controller hands them on to the solver and to its outputs, which
+keep them); inputs may have any strides and be read only. The signatures are explicit, so each
+kernel is compiled once, and the kernels that call each other live in this one file: numba's
+cache notices changes of a kernel's own file only.
 
 Sums run in index order, without fused multiply-adds: the products J_f J_x and C J_x and the
 centroid sums differ from numpy's BLAS results by round-off only.
@@ -28,6 +28,7 @@ __all__ = [
     "COINCIDENT_DISTANCE",
     "INVALID_OWNER",
     "NOT_FINITE",
+    "NO_OWNERS",
     "avoidance_rows",
     "formation_rows",
     "level_rows",
@@ -55,8 +56,8 @@ _OUT2 = types.Array(types.float64, 2, "C")
 _F = types.float64
 
 
-#: Team readings' owners: none (their query point is the centroid).
-_NO_OWNERS = np.zeros(0, dtype=np.intp)
+#: The owners of team readings for :func:`avoidance_rows`: none (the centroid is queried).
+NO_OWNERS = np.zeros(0, dtype=np.intp)
 
 
 def _kernel(signature: types.Type) -> Callable[[Callable[..., object]], Callable[..., object]]:
@@ -275,7 +276,7 @@ def step_rows(
     navigation_rows(points, weights, reference_heading, goal, navigation_jacobian, navigation_error)
     level_rows(
         navigation_jacobian, navigation_error, navigation_gains, jx,
-        team_normals, _NO_OWNERS, team_distances, team_gain, team_safety,
+        team_normals, NO_OWNERS, team_distances, team_gain, team_safety,
         rows[split : split + 3], targets[split : split + 3],
         rows[split + 3 :], targets[split + 3 :],
     )  # fmt: skip

@@ -27,6 +27,10 @@ wheel limits kept: it replaces the navigation level (S2) by::
 The HQP's own command u is an optimum of that stack when u_ref = u (it is optimal for level 1
 and meets the obstacle rows as well as any optimum can), so ``track(output, output.commands)``
 returns u itself.
+
+A step builds both stacks' rows in one compiled call
+(:func:`hqp_env.control_rows.step_rows`); :meth:`TransportController.observe` and the level
+methods, which the baselines use, chain the same kernels.
 """
 
 from __future__ import annotations
@@ -39,12 +43,12 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from hqp_env.control_rows import INVALID_OWNER, level_rows, step_rows
+from hqp_env.control_rows import INVALID_OWNER, NO_OWNERS, level_rows, step_rows
 from hqp_env.hqp import HQPResult, HQPSolver, HQPStatus, Level
 from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
 from hqp_env.tasks import FormationTask, NavigationTask, Proximity, wheel_limit_constraints
-from hqp_env.tasks.obstacles import NO_OWNERS, check_team, invalid_owners, owner_indices
+from hqp_env.tasks.obstacles import check_team, invalid_owners, owner_indices
 
 __all__ = ["ControlOutput", "Stage", "TeamState", "TransportController"]
 

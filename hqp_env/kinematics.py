@@ -9,6 +9,9 @@ u = (v_1, ω_1, ..., v_n, ω_n). The offset point is
 
 Wheel speeds, with b the full track and r the wheel radius:
 ω_l = (v - b ω / 2) / r and ω_r = (v + b ω / 2) / r.
+
+The offset points and J_x are computed by the compiled kernel
+:func:`hqp_env.control_rows.offset_kinematics`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 Equality tasks return ``(J, e)`` with the task J ṗ = -λ e; inequality tasks return ``(C, d)``
 with C ṗ <= d; wheel limits act on the commands u directly. The controller multiplies by
-J_x (ṗ = J_x u) and decides the priorities.
+J_x (ṗ = J_x u) and decides the priorities. The per-state arithmetic is compiled, in
+:mod:`hqp_env.control_rows`.
 """
 
 from hqp_env.tasks.formation import FormationTask, complete_edges, minimally_rigid_edges

@@ -20,10 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqp_env.control_rows import avoidance_rows
+from hqp_env.control_rows import NO_OWNERS, avoidance_rows
 
 __all__ = [
-    "NO_OWNERS",
     "Proximity",
     "check_team",
     "individual_avoidance",
@@ -36,6 +35,8 @@ __all__ = [
 @dataclass(frozen=True)
 class Proximity:
     """Closest obstacle points sensed from query points (one row per sensed obstacle).
+
+    The arrays are made float64 at construction (the compiled rows take no other type).
 
     Attributes:
         points: closest points p_o on the obstacles [m], shape (m, 2).
@@ -51,7 +52,7 @@ class Proximity:
     owners: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("points", "distances", "normals"):  # the compiled rows take float64
+        for name in ("points", "distances", "normals"):
             object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=np.float64))
         m = self.distances.shape[0]
         if self.points.shape != (m, 2) or self.normals.shape != (m, 2):
@@ -100,8 +101,6 @@ def team_avoidance(
     return rows, bounds
 
 
-#: The owners argument of ``avoidance_rows`` for team readings (none: the centroid's).
-NO_OWNERS = np.zeros(0, dtype=np.intp)
 _INDEX = NO_OWNERS.dtype
 
 
