@@ -115,6 +115,8 @@ class TransportController:
             explicit pairs.
         stage: the starting stage (S1 by default; S2 when the payload starts mounted).
 
+    The parameters, and ``team_safety_distance`` derived from them, are read once, here.
+
     Raises:
         ValueError: for an invalid shape, weights or edge set (see the tasks).
     """

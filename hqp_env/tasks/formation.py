@@ -15,9 +15,9 @@ from typing import Literal
 
 import numpy as np
 
-from hqp_env.control_rows import COINCIDENT_DISTANCE, formation_rows
+from hqp_env.control_rows import formation_rows
 
-__all__ = ["COINCIDENT_DISTANCE", "FormationTask", "complete_edges", "minimally_rigid_edges"]
+__all__ = ["FormationTask", "complete_edges", "minimally_rigid_edges"]
 
 
 def complete_edges(n: int) -> np.ndarray:
