@@ -27,6 +27,10 @@ wheel limits kept: it replaces the navigation level (S2) by::
 The HQP's own command u is an optimum of that stack when u_ref = u (it is optimal for level 1
 and meets the obstacle rows as well as any optimum can), so ``track(output, output.commands)``
 returns u itself.
+
+A step builds both stacks' rows in one compiled call
+(:func:`hqp_env.control_rows.step_rows`); :meth:`TransportController.observe` and the level
+methods, which the baselines use, chain the same kernels.
 """
 
 from __future__ import annotations
@@ -39,17 +43,12 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from hqp_env.hqp import HQPResult, HQPSolver, Level
+from hqp_env.control_rows import INVALID_OWNER, NO_OWNERS, level_rows, step_rows
+from hqp_env.hqp import HQPResult, HQPSolver, HQPStatus, Level
 from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
-from hqp_env.tasks import (
-    FormationTask,
-    NavigationTask,
-    Proximity,
-    individual_avoidance,
-    team_avoidance,
-    wheel_limit_constraints,
-)
+from hqp_env.tasks import FormationTask, NavigationTask, Proximity, wheel_limit_constraints
+from hqp_env.tasks.obstacles import check_team, invalid_owners, owner_indices
 
 __all__ = ["ControlOutput", "Stage", "TeamState", "TransportController"]
 
@@ -116,6 +115,8 @@ class TransportController:
             explicit pairs.
         stage: the starting stage (S1 by default; S2 when the payload starts mounted).
 
+    The parameters, and ``team_safety_distance`` derived from them, are read once, here.
+
     Raises:
         ValueError: for an invalid shape, weights or edge set (see the tasks).
     """
@@ -143,9 +144,23 @@ class TransportController:
         else:
             self.team_safety_distance = p.team_safety_distance
         self._kinematics = OffsetKinematics(self.n, p.offset_length)
-        # -(λ_p, λ_p, λ_θ): the navigation level's b is this times the error.
-        self._negated_navigation_gains = -np.array(
-            [p.position_gain, p.position_gain, p.heading_gain]
+        self._pose_shape = (self.n, 3)
+        # -λ per row of the formation and navigation objectives: b = -λ ⊙ e.
+        self._formation_gains = np.full(self.formation.edges.shape[0], -p.formation_gain)
+        self._navigation_gains = -np.array([p.position_gain, p.position_gain, p.heading_gain])
+        # step_rows's arguments after the readings.
+        self._step_model = (
+            self.formation.edges,
+            self.formation.desired_distances,
+            self.navigation.centred_weights,
+            self.navigation.reference_heading,
+            p.offset_length,
+            self._formation_gains,
+            self._navigation_gains,
+            p.individual_avoidance_gain,
+            p.individual_safety_distance,
+            p.team_avoidance_gain,
+            self.team_safety_distance,
         )
         self._identity = np.eye(2 * self.n)  # the tracking level's A (read only)
         self._identity.setflags(write=False)
@@ -175,15 +190,37 @@ class TransportController:
             The commands and diagnostics; see :class:`ControlOutput`.
 
         Raises:
-            ValueError: for poses or goal of the wrong shape or with non-finite values.
+            ValueError: for poses or goal of the wrong shape or with non-finite values, or
+                readings that are not individual (with robot owners) or team ones.
         """
-        state = self.observe(poses, goal)
-        formation_level = self.formation_level(state, individual)
+        poses, goal = self._state_arrays(poses, goal)
+        individual = _NO_INDIVIDUAL if individual is None else individual
+        team = _NO_TEAM if team is None else team
+        owners = owner_indices(individual, self.n)
+        check_team(team)
+        # Both levels' rows in one block each (new at every step: the solver's result and the
+        # output keep them): A_f, C_i, A_n, C_t and b_f, d_i, b_n, d_t.
+        m = self._formation_gains.shape[0]
+        split = m + individual.distances.shape[0]
+        end = split + 3 + team.distances.shape[0]
+        rows, targets = np.empty((end, 2 * self.n)), np.empty(end)
+        error_norm = step_rows(
+            poses, goal, individual.normals, owners, individual.distances,
+            team.normals, team.distances, *self._step_model, rows, targets,
+        )  # fmt: skip
+        if error_norm < 0.0:  # a code of step_rows: say what is wrong
+            if error_norm == INVALID_OWNER:
+                raise invalid_owners(self.n, owners)
+            self._checked_state(poses, goal)
+        self._switch_stage(error_norm)
         if self.stage is Stage.FORMING:
-            levels = (formation_level,)
+            levels = (_block_level(rows, targets, 0, m, split),)
         else:
-            levels = (formation_level, self.navigation_level(state, team))
-        return self._solved(levels, state.error_norm)
+            levels = (
+                _block_level(rows, targets, 0, m, m),
+                _block_level(rows, targets, split, split + 3, end),
+            )
+        return self._solved(levels, error_norm)
 
     def observe(self, poses: np.ndarray, goal: np.ndarray | Sequence[float]) -> TeamState:
         """Check the state, evaluate the kinematics and the formation, and update the stage.
@@ -195,33 +232,51 @@ class TransportController:
         """
         poses, goal = self._checked_state(poses, goal)
         points, jx = self._kinematics.evaluate(poses)
-        formation_jacobian, formation_error = self.formation.evaluate(points)
-        error_norm = math.sqrt(formation_error @ formation_error)
+        formation_jacobian, formation_error, error_norm = self.formation.evaluate_with_norm(points)
         self._switch_stage(error_norm)
         return TeamState(poses, points, jx, formation_jacobian, formation_error, error_norm, goal)
 
     def formation_level(self, state: TeamState, individual: Proximity | None) -> Level:
         """Min ||J_f J_x u + λ_f (d - d*)||², with the individual avoidance rows in S1."""
-        p = self.params
-        A = state.formation_jacobian @ state.jx
-        b = -p.formation_gain * state.formation_error
-        if self.stage is Stage.FORMING and individual is not None and len(individual):
-            C, d = individual_avoidance(
-                self.n, individual, p.individual_avoidance_gain, p.individual_safety_distance
-            )
-            return Level(A, b, C @ state.jx, d)
-        return Level(A, b)
+        if self.stage is not Stage.FORMING or individual is None:
+            individual = _NO_INDIVIDUAL
+        return self._level(
+            state.formation_jacobian, state.formation_error, self._formation_gains, state.jx,
+            individual, owner_indices(individual, self.n), self.params.individual_avoidance_gain,
+            self.params.individual_safety_distance,
+        )  # fmt: skip
 
     def navigation_level(self, state: TeamState, team: Proximity | None) -> Level:
         """Min ||J_n J_x u + (λ_p (p_c - p_d), λ_θ wrap(θ_c - θ_d))||², team rows if any."""
+        team = _NO_TEAM if team is None else team
+        check_team(team)
         jacobian, error = self.navigation.evaluate(state.points, state.goal)
-        A = jacobian @ state.jx
-        b = self._negated_navigation_gains * error
-        if team is None or not len(team):
-            return Level(A, b)
-        p = self.params
-        C, d = team_avoidance(self.n, team, p.team_avoidance_gain, self.team_safety_distance)
-        return Level(A, b, C @ state.jx, d)
+        return self._level(
+            jacobian, error, self._navigation_gains, state.jx, team, NO_OWNERS,
+            self.params.team_avoidance_gain, self.team_safety_distance,
+        )  # fmt: skip
+
+    def _level(
+        self,
+        jacobian: np.ndarray,
+        error: np.ndarray,
+        negated_gains: np.ndarray,
+        jx: np.ndarray,
+        readings: Proximity,
+        owners: np.ndarray,
+        gain: float,
+        safety_distance: float,
+    ) -> Level:
+        """A task's level (:func:`~hqp_env.control_rows.level_rows`) with the readings' rows."""
+        split = error.shape[0]
+        end = split + readings.distances.shape[0]
+        rows, targets = np.empty((end, 2 * self.n)), np.empty(end)
+        if not level_rows(
+            jacobian, error, negated_gains, jx, readings.normals, owners, readings.distances,
+            gain, safety_distance, rows[:split], targets[:split], rows[split:], targets[split:],
+        ):  # fmt: skip
+            raise invalid_owners(self.n, owners)
+        return _block_level(rows, targets, 0, split, end)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's formation optimum.
@@ -261,11 +316,20 @@ class TransportController:
 
     def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
-        if result.success:
-            commands = result.x.reshape(self.n, 2).copy()
-        else:
-            commands = np.zeros((self.n, 2))
-        return ControlOutput(commands, self.stage, error_norm, result, not result.success, levels)
+        solved = result.status is HQPStatus.SOLVED
+        commands = result.x.reshape(self.n, 2).copy() if solved else np.zeros((self.n, 2))
+        # The fields straight into the frozen instance's __dict__: a third of the cost of
+        # the dataclass __init__ and its object.__setattr__ calls, in every control period.
+        output = object.__new__(ControlOutput)
+        vars(output).update(
+            commands=commands,
+            stage=self.stage,
+            formation_error=error_norm,
+            result=result,
+            fallback=not solved,
+            levels=levels,
+        )
+        return output
 
     def _switch_stage(self, error_norm: float) -> None:
         if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:
@@ -273,18 +337,26 @@ class TransportController:
         elif self.stage is Stage.CARRYING and error_norm > self.params.reform_threshold:
             self.stage = Stage.FORMING
 
-    def _checked_state(
+    def _state_arrays(
         self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
     ) -> tuple[np.ndarray, np.ndarray]:
+        """Poses and goal as float arrays of the right shapes (the kernel checks the values)."""
         poses = np.asarray(poses, dtype=float)
         goal = np.asarray(goal, dtype=float)
-        if poses.shape != (self.n, 3):
+        if poses.shape != self._pose_shape:
             raise ValueError(
                 f"poses must have shape ({self.n}, 3) for the {self.n} robots of the shape, "
                 f"got {poses.shape}"
             )
         if goal.shape != (3,):
             raise ValueError(f"goal must be a formation pose (x, y, psi), got shape {goal.shape}")
+        return poses, goal
+
+    def _checked_state(
+        self, poses: np.ndarray, goal: np.ndarray | Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_state_arrays`, with the values checked to be finite."""
+        poses, goal = self._state_arrays(poses, goal)
         finite = np.isfinite(poses)
         if np.count_nonzero(finite) != finite.size:  # cheaper than finite.all()
             bad = np.argwhere(~finite)[0]
@@ -292,3 +364,14 @@ class TransportController:
         if not all(map(math.isfinite, goal.tolist())):  # three floats: cheaper than numpy
             raise ValueError(f"goal is not finite: {goal.tolist()}")
         return poses, goal
+
+
+def _block_level(rows: np.ndarray, targets: np.ndarray, start: int, split: int, end: int) -> Level:
+    """The level of rows[start:end]: the objective (A, b) up to ``split``, then (C, d) if any."""
+    if split == end:
+        return Level(rows[start:end], targets[start:end])
+    return Level(rows[start:split], targets[start:split], rows[split:end], targets[split:end])
+
+
+_NO_INDIVIDUAL = Proximity.empty(with_owners=True)
+_NO_TEAM = Proximity.empty(with_owners=False)
