@@ -12,6 +12,12 @@ velocity and velocity of every robot and writes its force, torque and control bo
 :class:`BodyBatch` reads or writes the fields of every body of the space in one call instead,
 through the C iterators of ``pymunk.batch``, which call the same getters and setters.
 
+Compiled code (numba) calls the library too: :data:`compiled_space_step` and
+:data:`compiled_each_body` name its exported ``cpSpaceStep`` and ``cpSpaceEachBody``, which
+numba's linker resolves by symbol when it loads the code, from its cache as well (an address
+baked into the code would be another process's). They take addresses as integers
+(:func:`address`, :attr:`BodyBatch.addresses`).
+
 The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
 since pymunk 6; the batch fields and layouts used here are pymunk 7.4's);
@@ -23,14 +29,21 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import pymunk
+import pymunk._chipmunk
+from llvmlite import binding
+from numba import types
 from pymunk._chipmunk_cffi import ffi, lib
 from pymunk.batch import BodyFields, get_body_layout
 
 __all__ = [
     "BodyBatch",
+    "address",
     "body_angle",
     "body_position",
+    "compiled_each_body",
+    "compiled_space_step",
     "constraint_impulse",
     "handle",
     "new_point_query_info",
@@ -54,6 +67,17 @@ shape_point_query = lib.cpShapePointQuery
 #: change it, as the world's.
 space_step = lib.cpSpaceStep
 
+# The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
+binding.load_library_permanently(pymunk._chipmunk.__file__)
+#: In compiled code, ``compiled_space_step(space, dt)``: :data:`space_step` on the space at
+#: address ``space``.
+compiled_space_step = types.ExternalFunction("cpSpaceStep", types.void(types.intp, types.float64))
+#: In compiled code, ``compiled_each_body(space, iterator, data)``: ``cpSpaceEachBody``, the
+#: C function at address ``iterator`` called with every body of the space and ``data``.
+compiled_each_body = types.ExternalFunction(
+    "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
+)
+
 _each_body = lib.cpSpaceEachBody
 _get_fields = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
 _set_fields = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
@@ -73,6 +97,11 @@ def handle(item: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint) 
     raise TypeError(
         f"expected a pymunk Space, Body, Shape or Constraint, got {type(item).__name__}"
     )
+
+
+def address(pointer: Any) -> int:
+    """The address of a C handle or other cffi pointer, as an integer for compiled code."""
+    return int(ffi.cast("intptr_t", pointer))
 
 
 def new_point_query_info() -> Any:
@@ -96,6 +125,11 @@ class BodyBatch:
     ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
     1.9 µs around this 0.55 µs call for 9 bodies, in its own Python.
 
+    Compiled code reads and writes as :meth:`read` and :meth:`write` do with
+    :data:`compiled_each_body`, the :attr:`addresses` and the :attr:`count` field, into the
+    array the last :meth:`read` returned: valid while no body is added, as the records then
+    stay where they are.
+
     Args:
         space: the space whose bodies to read and write (bodies may be added between reads;
             a removal moves the last body into the gap).
@@ -110,8 +144,16 @@ class BodyBatch:
         self._floats = ffi.gc(lib.pmFloatArrayNew(0), lib.pmFloatArrayFree)
         self._ids = ffi.gc(lib.pmIntArrayNew(0), lib.pmIntArrayFree)
         self._fields = self._iteration(fields)
-        self._view = memoryview(b"").cast("d")
-        self._num = self._max = 0  # the array's length and capacity the view is for
+        self.addresses = np.array(
+            [address(pointer) for pointer in (self._handle, self._fields, _get_fields, _set_fields)]
+        )
+        """The space's, the iteration data's and the getter's and setter's addresses, int64
+        (4,): ``compiled_each_body(addresses[0], addresses[2], addresses[1])`` reads."""
+        self.count = np.frombuffer(ffi.buffer(self._floats, ffi.sizeof("int")), np.intc)
+        """The C array's ``num`` field, int32 (1,), a view: the floats read, and where the
+        setter starts taking them; set it to 0 before every read and write."""
+        self._records = np.empty(0)
+        self._num = self._max = 0  # the array's length and capacity the records are for
 
     def _iteration(self, fields: BodyFields) -> Any:
         data = ffi.new("pmBatchedData *")
@@ -120,7 +162,7 @@ class BodyBatch:
         data.intArray = self._ids
         return data
 
-    def read(self) -> memoryview:
+    def read(self) -> np.ndarray:
         """Every body's record, as a writable view of doubles valid until the next read.
 
         The view's length is the number of bodies times :attr:`stride`; the record of a body
@@ -133,8 +175,8 @@ class BodyBatch:
         # capacity: a new view only then, or when the number of bodies changes.
         if floats.num != self._num or floats.max != self._max:
             self._num, self._max = floats.num, floats.max
-            self._view = memoryview(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES)).cast("d")
-        return self._view
+            self._records = np.frombuffer(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES))
+        return self._records
 
     def write(self) -> None:
         """Set every body's fields from the records of the last :meth:`read`.

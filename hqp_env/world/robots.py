@@ -53,9 +53,10 @@ import numpy as np
 import pymunk
 from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import BodyBatch, handle, space_step
+from hqp_env.world.chipmunk import BodyBatch
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
+from hqp_env.world.substeps import run_substeps
 
 __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check_stiffness"]
 
@@ -197,11 +198,10 @@ class WheelDrive:
         moment = pymunk.moment_for_box(spec.mass, size)
         check_stiffness(spec, moment, track_width, substep)
         self._half_track = 0.5 * track_width
-        self._stiffness = spec.slip_stiffness
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Shape] = []
-        self._controls: list[pymunk.Body] = []
-        self._wheel_limits: list[float] = []
+        controls: list[pymunk.Body] = []
+        wheel_limits: list[float] = []
         for (x, y, theta), scale in zip(poses.tolist(), traction_scale.tolist(), strict=True):
             body = pymunk.Body(spec.mass, moment)
             body.position = (x, y)
@@ -221,80 +221,67 @@ class WheelDrive:
             space.add(body, shape, control, groove)
             self.bodies.append(body)
             self.shapes.append(shape)
-            self._controls.append(control)
-            self._wheel_limits.append(0.5 * spec.traction_limit * scale)
+            controls.append(control)
+            wheel_limits.append(0.5 * spec.traction_limit * scale)
+        self._pairs = list(zip(self.bodies, controls, strict=True))
+        # Per robot its ± wheel force limit F_max / 2, and the law's (k, b / 2, h).
+        self._wheel_limits = np.array(wheel_limits)
+        self._constants = np.array([spec.slip_stiffness, self._half_track, substep])
         # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
         # offsets of the robots' and control bodies' records follow the space's bodies.
-        self._space_handle = handle(space)
         self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
         self._state_records = BodyBatch(space, _STATE_FIELDS)
         self._substep_size = self._state_size = -1  # floats laid out for: none yet
-        # Per robot: where its θ, ẋ, ẏ, θ̇, f_x, f_y, τ and its control body's θ are among
-        # the records, and its ± wheel force limit.
-        self._slots: list[tuple] = []
+        # Per robot: where its record (θ, ẋ, ẏ, θ̇, f_x, f_y, τ) and its control body's
+        # (whose θ is the groove's heading) start, int64 (n, 2).
+        self._slots = np.zeros((len(self.bodies), 2), dtype=np.int64)
         self._state_offsets: list[int] = []
 
     def _lay_out_substep(self, size: int) -> None:
-        """Find the robots' and control bodies' fields among ``size`` floats of records."""
+        """Find the robots' and control bodies' records among ``size`` floats of records."""
         records = self._substep_records
-        self._slots = []
-        for body, control, limit in zip(
-            self.bodies, self._controls, self._wheel_limits, strict=True
-        ):
-            at, heading_at = records.offset(body), records.offset(control)
-            fields = (at, at + 1, at + 2, at + 3, at + 4, at + 5, at + 6)  # θ, ẋ, ẏ, θ̇, f, τ
-            self._slots.append((*fields, heading_at, limit, -limit))
+        self._slots = np.array(
+            [[records.offset(body), records.offset(control)] for body, control in self._pairs]
+        )
         self._substep_size = size
 
-    def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:
-        """Run physics substeps, each with its wheels' rim speeds.
+    def advance(self, rim_speeds: np.ndarray, substeps: int) -> None:
+        """Run physics substeps with the wheels' rim speeds.
 
         Before each substep every robot gets its wheel force and torque and its groove is
-        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-        of every body in the space, one writes them back, with the robots' wheel forces and
-        torques and the control bodies' angles θ̂ changed.
+        aligned, then the space steps by the substep h: one compiled call for the period
+        (:func:`~hqp_env.world.substeps.run_substeps`), which reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
+        of every body in the space and writes them back, with the robots' wheel forces and
+        torques and the control bodies' angles θ̂ changed, in one C call each per substep.
 
         Args:
-            rim_speeds: per substep, rows (s_l, s_r) [m/s] per robot: the wheels' rim
-                speeds ρ r ω over the substep.
-            substep: the physics substep h_sub [s].
+            rim_speeds: the wheels' rim speeds ρ r ω (s_l, s_r) [m/s] per substep and robot,
+                C-contiguous float64, shape (substeps, n, 2), or (1, n, 2) for the same
+                speeds in every substep.
+            substeps: how many substeps to run.
+
+        Raises:
+            RuntimeError: if a body was added to or removed from the space during a substep.
         """
-        read, write = self._substep_records.read, self._substep_records.write
-        space, k, half_track = self._space_handle, self._stiffness, self._half_track
-        cos, sin = math.cos, math.sin
-        for rows in rim_speeds:
-            records = read()
-            if len(records) != self._substep_size:
-                self._lay_out_substep(len(records))
-            # strict=True's check costs a tenth of this loop, and the wheel plan has a row per
-            # robot by construction.
-            for slot, (left, right) in zip(self._slots, rows, strict=False):
-                theta_at, vx_at, vy_at, rate_at, fx_at, fy_at, torque_at, heading_at, limit, low = (
-                    slot
-                )
-                rate = records[rate_at]
-                heading = records[theta_at] + rate * substep
-                c = cos(heading)
-                s = sin(heading)
-                forward = records[vx_at] * c + records[vy_at] * s
-                turn = rate * half_track
-                force_left = k * (left - forward + turn)
-                force_right = k * (right - forward - turn)
-                if force_left > limit:
-                    force_left = limit
-                elif force_left < low:
-                    force_left = low
-                if force_right > limit:
-                    force_right = limit
-                elif force_right < low:
-                    force_right = low
-                total = force_left + force_right
-                records[fx_at] = total * c
-                records[fy_at] = total * s
-                records[torque_at] = (force_right - force_left) * half_track
-                records[heading_at] = heading
-            write()
-            space_step(space, substep)
+        batch = self._substep_records
+        records = batch.read()
+        if len(records) != self._substep_size:
+            self._lay_out_substep(len(records))
+        done = run_substeps(
+            records,
+            batch.count,
+            batch.addresses,
+            self._slots,
+            self._wheel_limits,
+            rim_speeds,
+            self._constants,
+            substeps,
+        )
+        if done != substeps:
+            raise RuntimeError(
+                f"the space's bodies changed during physics substep {done}; the drive lets "
+                "bodies be added only between periods"
+            )
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.

@@ -284,9 +284,8 @@ class World:
             ValueError: if the commands have the wrong shape or are not finite.
         """
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
-        rims = plan.rim_speeds.tolist()
         self._contacts.start_period()
-        self._drive.advance(rims if len(rims) > 1 else rims * self._substeps, self._substep)
+        self._drive.advance(plan.rim_speeds, self._substeps)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout

@@ -123,7 +123,7 @@ def test_batched_drive_equals_the_law_through_pymunks_properties(mount_at, wall_
             if period == mount_at:
                 mount(space, twin)
         rims = rng.uniform(-0.3, 1.2, (SUBSTEPS, len(POSES), 2))  # m/s, often past traction
-        drive.advance(rims.tolist(), SUBSTEP)
+        drive.advance(rims, SUBSTEPS)
         for row in rims.tolist():
             reference_push(theirs, reference.bodies, row)
             theirs.step(SUBSTEP)
