@@ -4,19 +4,21 @@ pymunk's properties wrap every C call in Python: ``body.velocity`` costs about 0
 which the C call ``cpBodyGetVelocity`` is 0.25 µs, ``body.force = f`` 0.35 µs against
 0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. The names below are the very C
 functions the properties call, so the results are bit-identical; they take the C handles of
-the space, bodies, shapes and constraints (:func:`handle`).
+the space, bodies, shapes and constraints (:func:`handle`), or in compiled code their
+addresses (:func:`address`).
 
 Before each of the 10 substeps of a control period the world reads the angle, angular
 velocity and velocity of every robot and writes its force, torque and control body's angle
-(:mod:`hqp_env.world.robots`): one C call each, that was 24 calls per substep for 4 robots.
-:class:`BodyBatch` reads or writes the fields of every body of the space in one call instead,
-through the C iterators of ``pymunk.batch``, which call the same getters and setters.
+(:mod:`hqp_env.world.substeps`). :class:`BodyBatch` reads or writes the fields of every body
+of the space in one call, through the C iterators of ``pymunk.batch``, which call the same
+getters and setters as the properties.
 
-Compiled code (numba) calls the library too: :data:`compiled_space_step` and
-:data:`compiled_each_body` name its exported ``cpSpaceStep`` and ``cpSpaceEachBody``, which
-numba's linker resolves by symbol when it loads the code, from its cache as well (an address
-baked into the code would be another process's). They take addresses as integers
-(:func:`address`, :attr:`BodyBatch.addresses`).
+The substeps and the state readout run in compiled code (numba), which calls the library
+through :data:`compiled_space_step`, :data:`compiled_each_body` and
+:data:`compiled_constraint_impulse`: they name its exported ``cpSpaceStep``,
+``cpSpaceEachBody`` and ``cpConstraintGetImpulse``, which numba's linker resolves by symbol
+when it loads the code, from its cache as well (an address baked into cached code would be
+another process's).
 
 The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
@@ -40,42 +42,34 @@ from pymunk.batch import BodyFields, get_body_layout
 __all__ = [
     "BodyBatch",
     "address",
-    "body_angle",
-    "body_position",
+    "compiled_constraint_impulse",
     "compiled_each_body",
     "compiled_space_step",
-    "constraint_impulse",
     "handle",
     "new_point_query_info",
     "shape_point_query",
-    "space_step",
 ]
 
-#: ``body_angle(h) -> float`` [rad], as ``Body.angle``.
-body_angle = lib.cpBodyGetAngle
-#: ``body_position(h) -> cpVect`` (fields x, y) [m], as ``Body.position``.
-body_position = lib.cpBodyGetPosition
-#: ``constraint_impulse(h) -> float`` [N s], as ``Constraint.impulse``.
-constraint_impulse = lib.cpConstraintGetImpulse
 #: ``shape_point_query(h, (x, y), info) -> distance`` [m], as ``Shape.point_query``: fills
 #: ``info`` (from :func:`new_point_query_info`) with the closest point ``info.point`` and the
 #: distance's gradient ``info.gradient``.
 shape_point_query = lib.cpShapePointQuery
-#: ``space_step(h, dt)``: the C step of ``Space.step(dt)`` without pymunk's bookkeeping around
-#: it (a first-step mass check, and the additions, removals and post-step callbacks queued
-#: during the step): valid for a space whose bodies have a mass and whose callbacks do not
-#: change it, as the world's.
-space_step = lib.cpSpaceStep
-
 # The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
 binding.load_library_permanently(pymunk._chipmunk.__file__)
-#: In compiled code, ``compiled_space_step(space, dt)``: :data:`space_step` on the space at
-#: address ``space``.
+#: In compiled code, ``compiled_space_step(space, dt)``: the C step of ``Space.step(dt)`` of
+#: the space at address ``space``, without pymunk's bookkeeping around it (a first-step mass
+#: check, and the additions, removals and post-step callbacks queued during the step): valid
+#: for a space whose bodies have a mass and whose callbacks do not change it, as the world's.
 compiled_space_step = types.ExternalFunction("cpSpaceStep", types.void(types.intp, types.float64))
 #: In compiled code, ``compiled_each_body(space, iterator, data)``: ``cpSpaceEachBody``, the
 #: C function at address ``iterator`` called with every body of the space and ``data``.
 compiled_each_body = types.ExternalFunction(
     "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
+)
+#: In compiled code, ``compiled_constraint_impulse(constraint) -> float`` [N s]:
+#: ``Constraint.impulse`` of the constraint at that address.
+compiled_constraint_impulse = types.ExternalFunction(
+    "cpConstraintGetImpulse", types.float64(types.intp)
 )
 
 _each_body = lib.cpSpaceEachBody

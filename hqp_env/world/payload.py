@@ -5,7 +5,8 @@ circular mean of the robot headings, ψ = atan2(Σ sin θ_i, Σ cos θ_i), it co
 box of the offset points p_i plus a margin on every side. One ``PivotJoint`` per robot (a
 revolute joint about the vertical axis, method.md section 1) joins the robot body at
 (l, 0) in the robot frame to the plate at the same world point, so the pins start with no
-error. The pins keep pymunk's default error correction and unlimited force.
+error. The pins keep pymunk's default error correction and unlimited force. The plate's pose
+and the pins' forces are read with the robots' state (``WheelDrive.carry``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from hqp_env.world.chipmunk import body_angle, body_position, constraint_impulse, handle
 from hqp_env.world.layers import PAYLOAD_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -94,14 +94,3 @@ class Payload:
             for robot, p in zip(robots, pin_points.tolist(), strict=True)
         ]
         space.add(self.body, self.shape, *self.pins)
-        self._body_handle = handle(self.body)
-        self._pin_handles = [handle(pin) for pin in self.pins]
-
-    def pose(self) -> np.ndarray:
-        """Pose (x, y, ψ) of the plate centre [m, m, rad], shape (3,)."""
-        position = body_position(self._body_handle)
-        return np.array((position.x, position.y, body_angle(self._body_handle)))
-
-    def pin_forces(self, substep: float) -> np.ndarray:
-        """Force magnitude [N] of every pin in the last substep, |impulse| / h, shape (n,)."""
-        return np.array([constraint_impulse(pin) / substep for pin in self._pin_handles])

@@ -45,7 +45,6 @@ steady slip v θ̇² h_sub m / (4 k): 7e-5 of the speed at 0.8 rad/s with the de
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -53,7 +52,8 @@ import numpy as np
 import pymunk
 from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import BodyBatch
+from hqp_env.world.chipmunk import BodyBatch, address, handle
+from hqp_env.world.drive_state import ROW, read_drive_state
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 from hqp_env.world.substeps import run_substeps
@@ -157,12 +157,18 @@ class DriveState(NamedTuple):
         lateral_slip: -ẋ sin θ + ẏ cos θ [m/s], (n,).
         wheel_slip: rim speed minus contact-point ground speed along the heading, (left,
             right) [m/s], (n, 2).
+        carried_pose: the carried body's (x, y, ψ) [m, m, rad], (3,) (see
+            :meth:`WheelDrive.carry`); ``None`` without one.
+        pin_forces: its pins' forces |impulse| / h [N] over the last substep h, (m,);
+            ``None`` without a carried body.
     """
 
     poses: np.ndarray
     velocities: np.ndarray
     lateral_slip: np.ndarray
     wheel_slip: np.ndarray
+    carried_pose: np.ndarray | None = None
+    pin_forces: np.ndarray | None = None
 
 
 class WheelDrive:
@@ -231,19 +237,42 @@ class WheelDrive:
         # offsets of the robots' and control bodies' records follow the space's bodies.
         self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
         self._state_records = BodyBatch(space, _STATE_FIELDS)
-        self._substep_size = self._state_size = -1  # floats laid out for: none yet
-        # Per robot: where its record (θ, ẋ, ẏ, θ̇, f_x, f_y, τ) and its control body's
-        # (whose θ is the groove's heading) start, int64 (n, 2).
+        # The records the compiled calls read and write: laid out at their first call and
+        # whenever bodies come in. Per robot: where its record (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
+        # and its control body's (whose θ is the groove's heading) start, int64 (n, 2); where
+        # its state record (θ, x, y, ẋ, ẏ, θ̇) starts, int64 (n,), and the carried body's.
+        self._substep_view = self._state_view = np.empty(0)
         self._slots = np.zeros((len(self.bodies), 2), dtype=np.int64)
-        self._state_offsets: list[int] = []
+        self._state_offsets = np.zeros(len(self.bodies), dtype=np.int64)
+        self._carried: pymunk.Body | None = None
+        self._carried_at = -1
+        self._pins = np.zeros(0, dtype=np.int64)
 
-    def _lay_out_substep(self, size: int) -> None:
-        """Find the robots' and control bodies' records among ``size`` floats of records."""
-        records = self._substep_records
+    def carry(self, body: pymunk.Body, pins: list[pymunk.Constraint]) -> None:
+        """Read the pose of ``body`` and the forces of ``pins`` with every :meth:`state`.
+
+        Args:
+            body: a body of the space (the payload).
+            pins: constraints of the space (the payload's pins).
+        """
+        self._carried = body
+        self._pins = np.array([address(handle(pin)) for pin in pins], dtype=np.int64)
+        self._state_view = np.empty(0)  # lay the records out again, with the body's
+
+    def _lay_out_substep(self) -> None:
+        """Find the robots' and control bodies' records among the space's records now."""
+        batch = self._substep_records
+        self._substep_view = batch.read()
         self._slots = np.array(
-            [[records.offset(body), records.offset(control)] for body, control in self._pairs]
+            [[batch.offset(body), batch.offset(control)] for body, control in self._pairs]
         )
-        self._substep_size = size
+
+    def _lay_out_state(self) -> None:
+        """Find the robots' and the carried body's records among the space's records now."""
+        batch = self._state_records
+        self._state_view = batch.read()
+        self._state_offsets = np.array([batch.offset(body) for body in self.bodies])
+        self._carried_at = -1 if self._carried is None else batch.offset(self._carried)
 
     def advance(self, rim_speeds: np.ndarray, substeps: int) -> None:
         """Run physics substeps with the wheels' rim speeds.
@@ -263,12 +292,20 @@ class WheelDrive:
         Raises:
             RuntimeError: if a body was added to or removed from the space during a substep.
         """
+        done = self._run(rim_speeds, substeps)
+        if done == 0 and substeps > 0:  # bodies were added since the last period
+            self._lay_out_substep()
+            done = self._run(rim_speeds, substeps)
+        if done != substeps:
+            raise RuntimeError(
+                f"the space's bodies changed during physics substep {done}; the drive lets "
+                "bodies be added only between periods"
+            )
+
+    def _run(self, rim_speeds: np.ndarray, substeps: int) -> int:
         batch = self._substep_records
-        records = batch.read()
-        if len(records) != self._substep_size:
-            self._lay_out_substep(len(records))
-        done = run_substeps(
-            records,
+        return run_substeps(
+            self._substep_view,
             batch.count,
             batch.addresses,
             self._slots,
@@ -277,47 +314,43 @@ class WheelDrive:
             self._constants,
             substeps,
         )
-        if done != substeps:
-            raise RuntimeError(
-                f"the space's bodies changed during physics substep {done}; the drive lets "
-                "bodies be added only between periods"
-            )
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
 
+        With a carried body (:meth:`carry`), also its pose and its pins' forces; one
+        compiled call (:func:`~hqp_env.world.drive_state.read_drive_state`).
+
         Args:
-            rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, (n, 2).
+            rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, C-contiguous float64,
+                (n, 2).
         """
-        records = self._state_records.read()
-        if len(records) != self._state_size:
-            self._state_offsets = [self._state_records.offset(body) for body in self.bodies]
-            self._state_size = len(records)
-        values = records.tolist()
-        half_track = self._half_track
-        flat: list[float] = []
-        for at, (left, right) in zip(self._state_offsets, rim_speeds.tolist(), strict=True):
-            theta, x, y, vx, vy, rate = values[at : at + 6]
-            c, s = math.cos(theta), math.sin(theta)
-            forward = vx * c + vy * s
-            turn = rate * half_track
-            lateral = vy * c - vx * s
-            flat += (
-                x,
-                y,
-                theta,
-                vx,
-                vy,
-                rate,
-                lateral,
-                left - forward + turn,
-                right - forward - turn,
-            )
-        # One flat list through np.fromiter costs half of np.array on a list of rows.
-        table = np.fromiter(flat, float, len(flat)).reshape(-1, 9)
+        table = self._read_state(rim_speeds)
+        if not table.size:  # bodies were added since the last state
+            self._lay_out_state()
+            table = self._read_state(rim_speeds)
+        rows = len(self.bodies) * ROW
+        robots = table[:rows].reshape(-1, ROW)
+        carried = self._carried is not None
         return DriveState(
-            poses=table[:, 0:3],
-            velocities=table[:, 3:6],
-            lateral_slip=table[:, 6],
-            wheel_slip=table[:, 7:9],
+            poses=robots[:, 0:3],
+            velocities=robots[:, 3:6],
+            lateral_slip=robots[:, 6],
+            wheel_slip=robots[:, 7:9],
+            carried_pose=table[rows : rows + 3] if carried else None,
+            pin_forces=table[rows + 3 :] if carried else None,
+        )
+
+    def _read_state(self, rim_speeds: np.ndarray) -> np.ndarray:
+        batch = self._state_records
+        return read_drive_state(
+            self._state_view,
+            batch.count,
+            batch.addresses,
+            self._state_offsets,
+            self._carried_at,
+            self._pins,
+            rim_speeds,
+            self._half_track,
+            self._constants[2],
         )

@@ -38,6 +38,7 @@ import numpy as np
 
 from hqp_env.kinematics import wheel_matrix
 from hqp_env.params import ControllerParams
+from hqp_env.world.wheel_plan import plan_wheels
 
 __all__ = ["CLIP_TOLERANCE", "WheelModel", "WheelPlan"]
 
@@ -84,87 +85,68 @@ class WheelModel:
         max_acceleration: float = math.inf,
         max_angular_acceleration: float = math.inf,
     ) -> None:
-        self._params = params
         self._substep = substep
         self._rate_limits = np.array([max_acceleration, max_angular_acceleration])
-        self._limited = bool(np.isfinite(self._rate_limits).any())
-        # (substeps, (a_max T, α_max T) in every row): full-shaped, as broadcasting costs.
-        self._period_steps: tuple[int, np.ndarray] | None = None
-        self._radius = params.wheel_radius * wheel_radius_ratio[:, np.newaxis]
-        # (v, ω) @ this = (ω_l, ω_r), as kinematics.wheel_speeds.
-        self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width).T
+        self._speed_limits = (params.wheel_speed_min, params.wheel_speed_max, CLIP_TOLERANCE)
+        # Per substep count k: the kernel's limits (ω_min, ω_max, clip tolerance, a_max T,
+        # α_max T) and the powers D_j = d^j, j = 0..k, of every robot's lag decay, (k + 1, n).
+        self._period: tuple[int, np.ndarray, np.ndarray] | None = None
+        self._radius = params.wheel_radius * wheel_radius_ratio
+        # W: (v, ω) ↦ (ω_l, ω_r), as kinematics.wheel_speeds.
+        self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width)
         # (ω_l, ω_r) @ this = (v, ω): the twist of wheel speeds, eq. (21) inverted.
-        self._to_twist = np.linalg.inv(self._to_wheels)
+        self._to_twist = np.linalg.inv(self._to_wheels.T)
         lagged = actuator_lag > 0
         self._lagged = bool(np.any(lagged))
         decay = np.zeros_like(actuator_lag)
         decay[lagged] = np.exp(-substep / actuator_lag[lagged])
         mean_gain = np.zeros_like(actuator_lag)
         mean_gain[lagged] = actuator_lag[lagged] / substep * (1.0 - decay[lagged])
-        self._decay = decay[:, np.newaxis]
-        self._mean_gain = mean_gain[:, np.newaxis]
+        self._decay = decay
+        self._mean_gain = mean_gain
         self.setpoints = np.zeros((actuator_lag.shape[0], 2))
-        """The limiter's setpoints (v, ω) [m/s, rad/s] of the last period, (n, 2); zero
-        while neither acceleration limit is set (no limiter)."""
+        """The limiter's setpoints (v, ω) [m/s, rad/s] of the last period, (n, 2), float64,
+        updated in place; zero while neither acceleration limit is set (no limiter)."""
         self.speeds = np.zeros((actuator_lag.shape[0], 2))
         """Achieved wheel speeds (ω_l, ω_r) [rad/s] at the end of the last period, (n, 2)."""
-        self.rim_speeds = self._radius * self.speeds
+        self.rim_speeds = self._radius[:, np.newaxis] * self.speeds
         """Rim speeds [m/s] of :attr:`speeds` (the actual radius times them), (n, 2)."""
 
     def plan(self, commands: np.ndarray, substeps: int) -> WheelPlan:
         """Advance the wheels by one control period of ``substeps`` substeps.
 
+        One compiled call (:func:`~hqp_env.world.wheel_plan.plan_wheels`).
+
         Args:
-            commands: (v, ω) per robot [m/s, rad/s], shape (n, 2), finite.
+            commands: (v, ω) per robot [m/s, rad/s], C-contiguous float64, shape (n, 2),
+                finite.
             substeps: number of physics substeps in the period.
 
         Returns:
             The commanded wheel speeds and the rim speeds per substep; :attr:`setpoints` and
             :attr:`speeds` become those of the period (the speeds at its end).
         """
-        commanded = commands @ self._to_wheels
-        saturated = self._saturated(commanded)
-        if self._limited:
-            clipped = np.count_nonzero(saturated == commanded) < commanded.size and (
-                np.abs(saturated - commanded).max() > CLIP_TOLERANCE
-            )
-            target = saturated @ self._to_twist if clipped else commands
-            if self._limit(target, substeps):
-                saturated = self._saturated(self.setpoints @ self._to_wheels)
-        if self._lagged:
-            powers = self._decay[np.newaxis] ** np.arange(substeps + 1)[:, np.newaxis, np.newaxis]
-            gap = self.speeds - saturated
-            means = saturated + gap * powers[:-1] * self._mean_gain
-            self.speeds = saturated + gap * powers[-1]
-            self.rim_speeds = self._radius * self.speeds
-            return WheelPlan(commanded, means * self._radius)
-        # Constant speeds: the period's one row of rim speeds is also the speeds at its end.
-        self.speeds = saturated
-        self.rim_speeds = saturated * self._radius
-        return WheelPlan(commanded, self.rim_speeds[np.newaxis])
+        if self._period is None or self._period[0] != substeps:
+            self._period = self._period_constants(substeps)
+        _, limits, powers = self._period
+        commanded, rims, self.speeds, self.rim_speeds = plan_wheels(
+            commands,
+            self.setpoints,
+            self.speeds,
+            self._to_wheels,
+            self._to_twist,
+            self._radius,
+            self._mean_gain,
+            powers,
+            limits,
+        )
+        return WheelPlan(commanded, rims)
 
-    def _saturated(self, wheels: np.ndarray) -> np.ndarray:
-        """Wheel speeds clipped to [ω_min, ω_max], each on its own."""
-        p = self._params
-        # The same as np.clip, at half its cost on these small arrays.
-        return np.minimum(np.maximum(wheels, p.wheel_speed_min), p.wheel_speed_max)
-
-    def _limit(self, target: np.ndarray, substeps: int) -> bool:
-        """Move :attr:`setpoints` towards ``target`` (v, ω) by one period's limited step.
-
-        Returns:
-            Whether a setpoint fell short of its target (else they are equal, bit for bit).
-        """
-        if self._period_steps is None or self._period_steps[0] != substeps:
-            step = self._rate_limits * (substeps * self._substep)
-            self._period_steps = (substeps, np.tile(step, (self.setpoints.shape[0], 1)))
-        reach = self._period_steps[1]
-        change = target - self.setpoints
-        within = np.abs(change) <= reach
-        # count_nonzero: the same test as .all(), at half its cost on these small arrays.
-        if np.count_nonzero(within) == within.size:
-            self.setpoints = target.copy()
-            return False
-        # Where the target is within reach the setpoint is the target itself, bit for bit.
-        self.setpoints = np.where(within, target, self.setpoints + np.copysign(reach, change))
-        return True
+    def _period_constants(self, substeps: int) -> tuple[int, np.ndarray, np.ndarray]:
+        """The limits and lag powers :func:`~hqp_env.world.wheel_plan.plan_wheels` takes."""
+        steps = self._rate_limits * (substeps * self._substep)
+        limits = np.array([*self._speed_limits, *steps.tolist()])
+        if not self._lagged:
+            return substeps, limits, np.zeros((0, self._decay.shape[0]))
+        exponents = np.arange(substeps + 1)[:, np.newaxis]
+        return substeps, limits, self._decay[np.newaxis] ** exponents

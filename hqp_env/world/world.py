@@ -248,10 +248,10 @@ class World:
             self._payload_spec,
             None if yaw is None else float(yaw),
         )
+        self._drive.carry(self._payload.body, self._payload.pins)
+        drive = self._drive.state(self._wheels.rim_speeds)
         self._readout = dataclasses.replace(
-            self._readout,
-            payload_pose=self._payload.pose(),
-            pin_forces=self._payload.pin_forces(self._substep),
+            self._readout, payload_pose=drive.carried_pose, pin_forces=drive.pin_forces
         )
 
     def _checked_pin_points(self, pin_points: ArrayLike, points: np.ndarray) -> np.ndarray:
@@ -291,7 +291,7 @@ class World:
         return self._readout
 
     def _command_array(self, commands: ArrayLike) -> np.ndarray:
-        array = np.asarray(commands, dtype=float)
+        array = np.asarray(commands, dtype=float, order="C")
         if array.shape != (self._n, 2):
             raise ValueError(
                 f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
@@ -309,15 +309,14 @@ class World:
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
         wheels = self._wheels
         drive = self._drive.state(wheels.rim_speeds)
-        payload = self._payload
         # The readout makes its arrays read-only; the wheel model's speeds may be among them
         # uncopied, as the model replaces them every period and never writes into them.
         return Readout(
             time=self._steps * self._dt,
             poses=drive.poses,
             velocities=drive.velocities,
-            payload_pose=payload.pose() if payload is not None else None,
-            pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
+            payload_pose=drive.carried_pose,
+            pin_forces=drive.pin_forces,
             lateral_slip=drive.lateral_slip,
             wheel_speeds_commanded=commanded,
             wheel_speeds_achieved=wheels.speeds,

@@ -2,6 +2,7 @@
 
 import math
 
+import numba
 import pymunk
 import pytest
 from pymunk.batch import BodyFields, get_body_layout
@@ -34,18 +35,20 @@ def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.
     return space, a, pin, obstacle
 
 
-def test_body_getters_return_the_properties_values():
-    _, body, _, _ = moving_pair()
-    h = chipmunk.handle(body)
-    position = chipmunk.body_position(h)
-    assert (position.x, position.y) == tuple(body.position)
-    assert chipmunk.body_angle(h) == body.angle
-    assert body.angle != 0.4 and position.y != -0.2
+@numba.njit
+def compiled_steps(space: int, dt: float, steps: int) -> None:
+    for _ in range(steps):
+        chipmunk.compiled_space_step(space, dt)
 
 
-def test_constraint_impulse_is_the_properties():
+@numba.njit
+def compiled_impulse(constraint: int) -> float:
+    return chipmunk.compiled_constraint_impulse(constraint)
+
+
+def test_compiled_constraint_impulse_is_the_properties():
     _, _, pin, _ = moving_pair()
-    assert chipmunk.constraint_impulse(chipmunk.handle(pin)) == pin.impulse != 0.0
+    assert compiled_impulse(chipmunk.address(chipmunk.handle(pin))) == pin.impulse != 0.0
 
 
 @pytest.mark.parametrize("point", [(2.0, 2.5), (3.1, 0.9), (-4.0, 7.0)])
@@ -59,11 +62,11 @@ def test_shape_point_query_matches_shape_point_query(point):
     assert (info.gradient.x, info.gradient.y) == tuple(expected.gradient)
 
 
-def test_space_step_gives_the_same_state_as_space_step():
+def test_compiled_space_step_gives_the_same_state_as_space_step():
     ours, body, _, _ = moving_pair()
     theirs, reference, _, _ = moving_pair()
+    compiled_steps(chipmunk.address(chipmunk.handle(ours)), 0.01, 20)
     for _ in range(20):
-        chipmunk.space_step(chipmunk.handle(ours), 0.01)
         theirs.step(0.01)
     assert tuple(body.position) == tuple(reference.position)
     assert tuple(body.velocity) == tuple(reference.velocity)

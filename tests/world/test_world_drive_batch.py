@@ -3,7 +3,8 @@
 The drive reads and writes every body of the space in one C call each (a ``BodyBatch``):
 a twin space runs the same law body by body through pymunk's public API, and the two stay
 bit-identical, for robots alone, with the payload pinned from the start, and with the
-payload mounted half-way after an obstacle (and with it the space's static body) came in.
+payload mounted half-way after an obstacle (and with it the space's static body) came in;
+the state readout gives the carried plate's pose and pin forces as its properties do.
 """
 
 import math
@@ -37,9 +38,9 @@ def add_wall(space: pymunk.Space) -> None:
     space.add(pymunk.Poly(space.static_body, WALL))  # the static body joins the space now
 
 
-def mount(space: pymunk.Space, drive: WheelDrive) -> None:
+def mount(space: pymunk.Space, drive: WheelDrive) -> Payload:
     holes = [body.local_to_world((PARAMS.offset_length, 0.0)) for body in drive.bodies]
-    Payload(space, drive.bodies, np.array(holes), PARAMS.offset_length, PayloadSpec())
+    return Payload(space, drive.bodies, np.array(holes), PARAMS.offset_length, PayloadSpec())
 
 
 def reference_push(space: pymunk.Space, bodies: list[pymunk.Body], rims: list) -> None:
@@ -116,12 +117,15 @@ def test_batched_drive_equals_the_law_through_pymunks_properties(mount_at, wall_
     (ours, drive), (theirs, reference) = space_with_drive(), space_with_drive()
     rng = np.random.default_rng(3)
     touched = False
+    plate = None
     for period in range(PERIODS):
         for space, twin in ((ours, drive), (theirs, reference)):
             if period == wall_at:
                 add_wall(space)
             if period == mount_at:
-                mount(space, twin)
+                plate = mount(space, twin)
+                if twin is drive:
+                    drive.carry(plate.body, plate.pins)
         rims = rng.uniform(-0.3, 1.2, (SUBSTEPS, len(POSES), 2))  # m/s, often past traction
         drive.advance(rims, SUBSTEPS)
         for row in rims.tolist():
@@ -133,5 +137,11 @@ def test_batched_drive_equals_the_law_through_pymunks_properties(mount_at, wall_
             (state.poses, state.velocities, state.lateral_slip, state.wheel_slip)
         )
         assert table.tobytes() == reference_state(reference.bodies, rims[-1]).tobytes()
+        if plate is None:
+            assert state.carried_pose is None and state.pin_forces is None
+        else:
+            pose = (*plate.body.position, plate.body.angle)
+            assert state.carried_pose.tolist() == list(pose)
+            assert state.pin_forces.tolist() == [pin.impulse / SUBSTEP for pin in plate.pins]
         touched |= any(touching(body) for body in drive.bodies)
     assert touched

@@ -1,0 +1,119 @@
+r"""One control period of the wheel model in one compiled call (:mod:`hqp_env.world.wheels`).
+
+For n robots, with W the wheel matrix ((v, ω) ↦ (ω_l, ω_r) = W (v, ω),
+:func:`~hqp_env.kinematics.wheel_matrix`) and clip(·) each wheel speed clipped to
+[ω_min, ω_max]:
+
+1. commanded ω_c = (v, ω) Wᵀ per robot, saturated ω_s = clip(ω_c);
+2. limiter (when a_max or α_max is finite): target q_cmd = ω_s W⁻ᵀ if some wheel was clipped
+   by more than the clip tolerance, else the command; the setpoint q moves to q_cmd where
+   |q_cmd - q| <= (a_max T, α_max T) elementwise, else by that step towards it; if any
+   setpoint fell short, ω_s = clip(q Wᵀ);
+3. lag (τ > 0 for some robot): with d = exp(-h / τ) per robot and g = τ / h (1 - d), the
+   wheel speeds ω_0 at the period's start and D_j = d^j, the mean over substep j is
+   ω̄_j = ω_s + (ω_0 - ω_s) D_j g and the speed at the period's end ω_s + (ω_0 - ω_s) D_k
+   (k substeps); without lag the speeds are ω_s throughout;
+4. rim speeds ρ r ω̄ [m/s] with ρ r the actual radius.
+
+The products with W and W⁻¹ are BLAS products (``np.dot``), as numpy's ``@`` computes them,
+and the powers D_j are the caller's: the same bits as the numpy code this replaces.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["plan_wheels"]
+
+_MATRIX = numba.float64[:, ::1]
+# Inputs only: writable arrays pass too, and the readout's read-only ones (the speeds).
+_INPUT = numba.types.Array(numba.float64, 2, "C", readonly=True)
+_VECTOR = numba.types.Array(numba.float64, 1, "C", readonly=True)
+_SIGNATURE = numba.types.Tuple((_MATRIX, numba.float64[:, :, ::1], _MATRIX, _MATRIX))(
+    _INPUT, _MATRIX, _INPUT, _INPUT, _INPUT, _VECTOR, _VECTOR, _INPUT, _VECTOR
+)
+
+
+@numba.njit(cache=True)
+def _clip(wheels, low, high):
+    """Every wheel speed clipped to [low, high], as np.minimum(np.maximum(·, low), high)."""
+    out = np.empty_like(wheels)
+    for i in range(wheels.shape[0]):
+        for j in range(2):
+            value = wheels[i, j]
+            value = value if value >= low else low
+            out[i, j] = value if value <= high else high
+    return out
+
+
+@numba.njit(cache=True)
+def _limit(setpoints, target, reach):
+    """Move the setpoints (n, 2) towards the target by at most ``reach`` (2,), in place.
+
+    Returns whether a setpoint fell short (else they are the target, bit for bit).
+    """
+    short = False
+    for i in range(target.shape[0]):
+        for j in range(2):
+            short |= not abs(target[i, j] - setpoints[i, j]) <= reach[j]
+    for i in range(target.shape[0]):
+        for j in range(2):
+            change = target[i, j] - setpoints[i, j]
+            if not short or abs(change) <= reach[j]:
+                setpoints[i, j] = target[i, j]
+            else:
+                setpoints[i, j] = setpoints[i, j] + np.copysign(reach[j], change)
+    return short
+
+
+@numba.njit(_SIGNATURE, cache=True)
+def plan_wheels(commands, setpoints, speeds, wheels, twists, radius, mean_gain, powers, limits):
+    """The period's commanded wheel speeds, rim speeds per substep and speeds at its end.
+
+    Args:
+        commands: (v [m/s], ω [rad/s]) per robot, (n, 2), finite.
+        setpoints: the limiter's (v, ω) per robot, (n, 2), moved in place.
+        speeds: the wheel speeds (ω_l, ω_r) [rad/s] at the period's start, (n, 2).
+        wheels: W, (2, 2) (multiplied by its transposed view, as numpy's ``@`` did).
+        twists: W⁻ᵀ, (2, 2): (ω_l, ω_r) W⁻ᵀ = (v, ω).
+        radius: ρ r [m] per robot, (n,).
+        mean_gain: g per robot, (n,), 0 without lag.
+        powers: D_j for j = 0..k, (k + 1, n); no rows without lag.
+        limits: (ω_min, ω_max [rad/s], clip tolerance [rad/s], a_max T [m/s],
+            α_max T [rad/s]), infinite steps for no limiter.
+
+    Returns:
+        The commanded wheel speeds (n, 2), the rim speeds ρ r ω̄ [m/s] per substep (k, n, 2)
+        or (1, n, 2) without lag, and the wheel speeds [rad/s] and rim speeds [m/s] at the
+        period's end (n, 2), new arrays.
+    """
+    low, high, tolerance = limits[0], limits[1], limits[2]
+    reach = limits[3:5]
+    commanded = np.dot(commands, wheels.T)
+    saturated = _clip(commanded, low, high)
+    if np.isfinite(reach[0]) or np.isfinite(reach[1]):
+        clipped = np.abs(saturated - commanded).max() > tolerance
+        target = np.dot(saturated, twists) if clipped else commands
+        if _limit(setpoints, target, reach):
+            saturated = _clip(np.dot(setpoints, wheels.T), low, high)
+    robots = commands.shape[0]
+    if powers.shape[0] == 0:
+        rims = np.empty((1, robots, 2))
+        for i in range(robots):
+            for j in range(2):
+                rims[0, i, j] = saturated[i, j] * radius[i]
+        return commanded, rims, saturated, rims[0]
+    substeps = powers.shape[0] - 1
+    rims = np.empty((substeps, robots, 2))
+    final = np.empty((robots, 2))
+    final_rims = np.empty((robots, 2))
+    for i in range(robots):
+        for j in range(2):
+            gap = speeds[i, j] - saturated[i, j]
+            for step in range(substeps):
+                mean = saturated[i, j] + gap * powers[step, i] * mean_gain[i]
+                rims[step, i, j] = mean * radius[i]
+            final[i, j] = saturated[i, j] + gap * powers[substeps, i]
+            final_rims[i, j] = radius[i] * final[i, j]
+    return commanded, rims, final, final_rims
