@@ -14,9 +14,10 @@ of the space in one call, through the C iterators of ``pymunk.batch``, which cal
 getters and setters as the properties.
 
 The substeps and the state readout run in compiled code (numba), which calls the library
-through :data:`compiled_space_step`, :data:`compiled_each_body` and
-:data:`compiled_constraint_impulse`: they name its exported ``cpSpaceStep``,
-``cpSpaceEachBody`` and ``cpConstraintGetImpulse``, which numba's linker resolves by symbol
+through :data:`compiled_space_step`, :data:`compiled_each_body`,
+:data:`compiled_body_set_angle` and :data:`compiled_constraint_impulse`: they name its
+exported ``cpSpaceStep``, ``cpSpaceEachBody``, ``cpBodySetAngle`` and
+``cpConstraintGetImpulse``, which numba's linker resolves by symbol
 when it loads the code, from its cache as well (an address baked into cached code would be
 another process's).
 
@@ -42,6 +43,7 @@ from pymunk.batch import BodyFields, get_body_layout
 __all__ = [
     "BodyBatch",
     "address",
+    "compiled_body_set_angle",
     "compiled_constraint_impulse",
     "compiled_each_body",
     "compiled_space_step",
@@ -65,6 +67,11 @@ compiled_space_step = types.ExternalFunction("cpSpaceStep", types.void(types.int
 #: C function at address ``iterator`` called with every body of the space and ``data``.
 compiled_each_body = types.ExternalFunction(
     "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
+)
+#: In compiled code, ``compiled_body_set_angle(body, angle)``: ``Body.angle = angle`` [rad]
+#: for the body at address ``body``.
+compiled_body_set_angle = types.ExternalFunction(
+    "cpBodySetAngle", types.void(types.intp, types.float64)
 )
 #: In compiled code, ``compiled_constraint_impulse(constraint) -> float`` [N s]:
 #: ``Constraint.impulse`` of the constraint at that address.

@@ -21,10 +21,16 @@ import math
 
 import numba
 import numpy as np
+from pymunk.batch import BodyFields
 
 from hqp_env.world.chipmunk import compiled_constraint_impulse, compiled_each_body
 
-__all__ = ["ROW", "read_drive_state"]
+__all__ = ["ROW", "STATE_FIELDS", "read_drive_state"]
+
+#: The fields of the records read, (θ, x, y, ẋ, ẏ, θ̇) in pymunk.batch's packing order.
+STATE_FIELDS = (
+    BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
+)
 
 ROW = 9
 """Floats per robot in :func:`read_drive_state`'s table."""

@@ -50,32 +50,17 @@ from typing import NamedTuple
 
 import numpy as np
 import pymunk
-from pymunk.batch import BodyFields
 
 from hqp_env.world.chipmunk import BodyBatch, address, handle
-from hqp_env.world.drive_state import ROW, read_drive_state
+from hqp_env.world.drive_state import ROW, STATE_FIELDS, read_drive_state
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
-from hqp_env.world.substeps import run_substeps
+from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS, run_substeps
 
 __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check_stiffness"]
 
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
-
-#: A body's record around a substep, in pymunk.batch's packing order: (θ, ẋ, ẏ, θ̇, f_x, f_y,
-#: τ), read, then written back with the robots' wheel forces and the control bodies' angles.
-_SUBSTEP_FIELDS = (
-    BodyFields.ANGLE
-    | BodyFields.VELOCITY
-    | BodyFields.ANGULAR_VELOCITY
-    | BodyFields.FORCE
-    | BodyFields.TORQUE
-)
-#: A body's record for the state, in the same order: (θ, x, y, ẋ, ẏ, θ̇).
-_STATE_FIELDS = (
-    BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
-)
 
 
 @dataclass(frozen=True)
@@ -229,20 +214,24 @@ class WheelDrive:
             self.shapes.append(shape)
             controls.append(control)
             wheel_limits.append(0.5 * spec.traction_limit * scale)
-        self._pairs = list(zip(self.bodies, controls, strict=True))
+        self._controls = controls  # keeps the C bodies behind the addresses alive
         # Per robot its ± wheel force limit F_max / 2, and the law's (k, b / 2, h).
         self._wheel_limits = np.array(wheel_limits)
         self._constants = np.array([spec.slip_stiffness, self._half_track, substep])
         # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
         # offsets of the robots' and control bodies' records follow the space's bodies.
-        self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
-        self._state_records = BodyBatch(space, _STATE_FIELDS)
+        self._substep_records = BodyBatch(space, RECORD_FIELDS)
+        self._substep_loads = BodyBatch(space, LOAD_FIELDS)
+        self._state_records = BodyBatch(space, STATE_FIELDS)
         # The records the compiled calls read and write: laid out at their first call and
-        # whenever bodies come in. Per robot: where its record (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-        # and its control body's (whose θ is the groove's heading) start, int64 (n, 2); where
-        # its state record (θ, x, y, ẋ, ẏ, θ̇) starts, int64 (n,), and the carried body's.
-        self._substep_view = self._state_view = np.empty(0)
-        self._slots = np.zeros((len(self.bodies), 2), dtype=np.int64)
+        # whenever bodies come in. Per robot: its body's index in the space's order, int64
+        # (n,); where its state record (θ, x, y, ẋ, ẏ, θ̇) starts, int64 (n,), and the
+        # carried body's. The control bodies' addresses, to set their angles.
+        self._substep_view = self._loads_view = self._state_view = np.empty(0)
+        self._robot_order = np.zeros(len(self.bodies), dtype=np.int64)
+        self._control_addresses = np.array(
+            [address(handle(control)) for control in controls], dtype=np.int64
+        )
         self._state_offsets = np.zeros(len(self.bodies), dtype=np.int64)
         self._carried: pymunk.Body | None = None
         self._carried_at = -1
@@ -260,12 +249,11 @@ class WheelDrive:
         self._state_view = np.empty(0)  # lay the records out again, with the body's
 
     def _lay_out_substep(self) -> None:
-        """Find the robots' and control bodies' records among the space's records now."""
+        """Find the robots' records among the space's records now, size the loads'."""
         batch = self._substep_records
         self._substep_view = batch.read()
-        self._slots = np.array(
-            [[batch.offset(body), batch.offset(control)] for body, control in self._pairs]
-        )
+        self._loads_view = self._substep_loads.read()
+        self._robot_order = np.array([batch.offset(body) // batch.stride for body in self.bodies])
 
     def _lay_out_state(self) -> None:
         """Find the robots' and the carried body's records among the space's records now."""
@@ -280,8 +268,9 @@ class WheelDrive:
         Before each substep every robot gets its wheel force and torque and its groove is
         aligned, then the space steps by the substep h: one compiled call for the period
         (:func:`~hqp_env.world.substeps.run_substeps`), which reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-        of every body in the space and writes them back, with the robots' wheel forces and
-        torques and the control bodies' angles θ̂ changed, in one C call each per substep.
+        of every body in the space and writes back (f_x, f_y, τ), with the robots' wheel
+        forces and torques, in one C call each per substep, and sets the control bodies'
+        angles θ̂.
 
         Args:
             rim_speeds: the wheels' rim speeds ρ r ω (s_l, s_r) [m/s] per substep and robot,
@@ -303,12 +292,16 @@ class WheelDrive:
             )
 
     def _run(self, rim_speeds: np.ndarray, substeps: int) -> int:
-        batch = self._substep_records
+        batch, loads = self._substep_records, self._substep_loads
         return run_substeps(
             self._substep_view,
             batch.count,
             batch.addresses,
-            self._slots,
+            self._loads_view,
+            loads.count,
+            loads.addresses,
+            self._robot_order,
+            self._control_addresses,
             self._wheel_limits,
             rim_speeds,
             self._constants,

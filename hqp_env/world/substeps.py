@@ -13,11 +13,13 @@ and the robot gets the force (F_l + F_r)(cos θ̂, sin θ̂) [N], the torque (F_
 and its control body the angle θ̂ [rad]; then the space steps by h. The wheel forces are
 held over the substep (explicit), with the rim speeds (s_l, s_r) [m/s] of the wheel model.
 
-Every body of the space is read and written with ``pymunk.batch``'s iterators
-(:class:`~hqp_env.world.chipmunk.BodyBatch`) and the space stepped with ``cpSpaceStep``, all
-from here (:data:`~hqp_env.world.chipmunk.compiled_each_body`,
-:data:`~hqp_env.world.chipmunk.compiled_space_step`): the same C calls, in the same order and
-with the same IEEE arithmetic as the Python loop this replaces, so the same bits.
+Every body's (θ, ẋ, ẏ, θ̇, f_x, f_y, τ) is read with ``pymunk.batch``'s getter and every
+body's (f_x, f_y, τ) written back with its setter (the robots' new, the other bodies' as
+read), the control bodies' angles set with ``cpBodySetAngle`` and the space stepped with
+``cpSpaceStep``, all from here (:mod:`hqp_env.world.chipmunk`). These are the C calls the
+properties make, with the same IEEE arithmetic as the Python law this replaces: the same
+bits. (Writing only forces and torques in the batch spares the setters of the other fields,
+which with their own values changed nothing: a third of the batch's cost.)
 """
 
 from __future__ import annotations
@@ -25,18 +27,40 @@ from __future__ import annotations
 import math
 
 import numba
+from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import compiled_each_body, compiled_space_step
+from hqp_env.world.chipmunk import (
+    compiled_body_set_angle,
+    compiled_each_body,
+    compiled_space_step,
+)
 
-__all__ = ["run_substeps"]
+__all__ = ["LOAD_FIELDS", "RECORD_FIELDS", "run_substeps"]
+
+#: The fields of the records read before a substep, (θ, ẋ, ẏ, θ̇, f_x, f_y, τ) in
+#: pymunk.batch's packing order, and of those written back, (f_x, f_y, τ).
+RECORD_FIELDS = (
+    BodyFields.ANGLE
+    | BodyFields.VELOCITY
+    | BodyFields.ANGULAR_VELOCITY
+    | BodyFields.FORCE
+    | BodyFields.TORQUE
+)
+LOAD_FIELDS = BodyFields.FORCE | BodyFields.TORQUE
+_RECORD = 7  # floats per record read, the last _LOAD of which a load
+_LOAD = 3  # floats per load written
 
 _SIGNATURE = numba.int64(
     numba.float64[::1],
     numba.intc[::1],
     numba.int64[::1],
-    numba.int64[:, ::1],
     numba.float64[::1],
-    numba.float64[:, :, ::1],
+    numba.intc[::1],
+    numba.int64[::1],
+    numba.int64[::1],
+    numba.int64[::1],
+    numba.float64[::1],
+    numba.types.Array(numba.float64, 3, "C", readonly=True),
     numba.float64[::1],
     numba.int64,
 )
@@ -53,15 +77,32 @@ def _clamp(force, limit):
 
 
 @numba.njit(_SIGNATURE, cache=True)
-def run_substeps(records, count, addresses, slots, limits, rims, constants, substeps):
+def run_substeps(
+    records,
+    count,
+    addresses,
+    loads,
+    loads_count,
+    loads_addresses,
+    robots,
+    controls,
+    limits,
+    rims,
+    constants,
+    substeps,
+):
     """Run ``substeps`` physics substeps of the wheel drive; return how many ran.
 
     Args:
-        records: every body's record (θ, ẋ, ẏ, θ̇, f_x, f_y, τ), as read just before the call
-            (:meth:`~hqp_env.world.chipmunk.BodyBatch.read`), float64.
-        count: the batch's ``num`` field (:attr:`~hqp_env.world.chipmunk.BodyBatch.count`).
-        addresses: the batch's space, iteration data, getter and setter addresses.
-        slots: per robot, the offsets of its record and of its control body's record, (n, 2).
+        records: the reading batch's array of records (θ, ẋ, ẏ, θ̇, f_x, f_y, τ) as of its
+            last :meth:`~hqp_env.world.chipmunk.BodyBatch.read`, float64.
+        count: that batch's ``num`` field (:attr:`~hqp_env.world.chipmunk.BodyBatch.count`).
+        addresses: that batch's space, iteration data, getter and setter addresses.
+        loads: the writing batch's array of records (f_x, f_y, τ), as long for as many bodies.
+        loads_count: that batch's ``num`` field.
+        loads_addresses: that batch's addresses.
+        robots: per robot, the index of its body in the space's iteration order, (n,).
+        controls: per robot, the address of its control body, (n,).
         limits: per robot, F_max / 2 [N], (n,).
         rims: rim speeds (s_l, s_r) [m/s] per substep and robot, (substeps, n, 2), or
             (1, n, 2) for the same speeds in every substep.
@@ -69,21 +110,25 @@ def run_substeps(records, count, addresses, slots, limits, rims, constants, subs
         substeps: how many substeps to run.
 
     Returns:
-        ``substeps``, or the substep at which the space no longer had ``len(records)`` floats
-        of records (a body added or removed by a callback): nothing more is read then.
+        ``substeps``, or the substep at whose start the space's bodies no longer filled
+        ``records`` (then nothing more is read or written): 0 if they changed since the last
+        read (read and lay them out again, and call again), later if a callback added or
+        removed a body.
     """
-    space, data, getter, setter = addresses[0], addresses[1], addresses[2], addresses[3]
     stiffness, half_track, substep = constants[0], constants[1], constants[2]
+    bodies = loads.size // _LOAD
     last_row = rims.shape[0] - 1
     for step in range(substeps):
-        if step > 0:
-            count[0] = 0
-            compiled_each_body(space, getter, data)
-            if count[0] != records.size:
-                return step
+        count[0] = 0
+        compiled_each_body(addresses[0], addresses[2], addresses[1])
+        if count[0] != records.size or records.size != bodies * _RECORD:
+            return step
+        for body in range(bodies):  # every body's load as read, then the robots' new ones
+            for field in range(_LOAD):
+                loads[body * _LOAD + field] = records[body * _RECORD + _RECORD - _LOAD + field]
         speeds = rims[min(step, last_row)]
-        for robot in range(slots.shape[0]):
-            at = slots[robot, 0]
+        for robot in range(robots.size):
+            at = robots[robot] * _RECORD
             limit = limits[robot]
             rate = records[at + 3]
             heading = records[at] + rate * substep
@@ -94,11 +139,12 @@ def run_substeps(records, count, addresses, slots, limits, rims, constants, subs
             force_left = _clamp(stiffness * (speeds[robot, 0] - forward + turn), limit)
             force_right = _clamp(stiffness * (speeds[robot, 1] - forward - turn), limit)
             total = force_left + force_right
-            records[at + 4] = total * c
-            records[at + 5] = total * s
-            records[at + 6] = (force_right - force_left) * half_track
-            records[slots[robot, 1]] = heading
-        count[0] = 0
-        compiled_each_body(space, setter, data)
-        compiled_space_step(space, substep)
+            load = robots[robot] * _LOAD
+            loads[load] = total * c
+            loads[load + 1] = total * s
+            loads[load + 2] = (force_right - force_left) * half_track
+            compiled_body_set_angle(controls[robot], heading)
+        loads_count[0] = 0
+        compiled_each_body(loads_addresses[0], loads_addresses[3], loads_addresses[1])
+        compiled_space_step(addresses[0], substep)
     return substeps

@@ -8,15 +8,8 @@ import pytest
 from pymunk.batch import BodyFields, get_body_layout
 
 from hqp_env.world import chipmunk
-
-STATE = BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
-LOADS = (  # what the wheel drive reads and writes back
-    BodyFields.ANGLE
-    | BodyFields.VELOCITY
-    | BodyFields.ANGULAR_VELOCITY
-    | BodyFields.FORCE
-    | BodyFields.TORQUE
-)
+from hqp_env.world.drive_state import STATE_FIELDS
+from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS
 
 
 def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.Shape]:
@@ -105,7 +98,7 @@ def with_kinematic(space: pymunk.Space, body: pymunk.Body) -> pymunk.Body:
 def test_body_batch_reads_every_body_as_the_properties_in_its_order():
     space, body, _, _ = moving_pair()  # two dynamic bodies and the static body (its obstacle)
     with_kinematic(space, body)
-    batch = chipmunk.BodyBatch(space, STATE)
+    batch = chipmunk.BodyBatch(space, STATE_FIELDS)
     records = batch.read()
     bodies = all_bodies(space)
     assert batch.stride == 6 and len(records) == 6 * len(bodies) == 24
@@ -145,7 +138,7 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
     # Twin spaces, one set through the batch, the other through pymunk's properties.
     (ours, pushed, _, _), (theirs, reference, _, _) = moving_pair(), moving_pair()
     turned, turned_reference = with_kinematic(ours, pushed), with_kinematic(theirs, reference)
-    batch = chipmunk.BodyBatch(ours, LOADS)
+    batch = chipmunk.BodyBatch(ours, RECORD_FIELDS)  # its angles written too
     angle_at, force_at, torque_at = 0, 4, 6  # in (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
     for step in range(5):
         force, torque = (1.5 + step, -0.5), -0.25
@@ -166,12 +159,17 @@ def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
 
 
 def test_body_records_pack_the_fields_in_the_order_the_world_reads_them():
-    # hqp_env.world.robots indexes the records in pymunk.batch's documented packing order.
-    assert get_body_layout(LOADS).fields == {
+    # hqp_env.world.substeps and drive_state index the records in pymunk.batch's documented
+    # packing order; a load is the last three floats of a record read.
+    assert get_body_layout(RECORD_FIELDS).fields == {
         BodyFields.ANGLE: (0, 1),
         BodyFields.VELOCITY: (1, 2),
         BodyFields.ANGULAR_VELOCITY: (3, 1),
         BodyFields.FORCE: (4, 2),
         BodyFields.TORQUE: (6, 1),
     }
-    assert list(get_body_layout(STATE).fields.values()) == [(0, 1), (1, 2), (3, 2), (5, 1)]
+    assert get_body_layout(LOAD_FIELDS).fields == {
+        BodyFields.FORCE: (0, 2),
+        BodyFields.TORQUE: (2, 1),
+    }
+    assert list(get_body_layout(STATE_FIELDS).fields.values()) == [(0, 1), (1, 2), (3, 2), (5, 1)]
