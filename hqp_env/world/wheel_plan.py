@@ -30,8 +30,18 @@ _MATRIX = numba.float64[:, ::1]
 # Inputs only: writable arrays pass too, and the readout's read-only ones (the speeds).
 _INPUT = numba.types.Array(numba.float64, 2, "C", readonly=True)
 _VECTOR = numba.types.Array(numba.float64, 1, "C", readonly=True)
-_SIGNATURE = numba.types.Tuple((_MATRIX, numba.float64[:, :, ::1], _MATRIX, _MATRIX))(
-    _INPUT, _MATRIX, _INPUT, _INPUT, _INPUT, _VECTOR, _VECTOR, _INPUT, _VECTOR
+_SIGNATURE = numba.types.UniTuple(_MATRIX, 2)(
+    _INPUT,
+    _MATRIX,
+    _INPUT,
+    _INPUT,
+    _INPUT,
+    _VECTOR,
+    _VECTOR,
+    _INPUT,
+    _VECTOR,
+    numba.float64[:, :, ::1],
+    _MATRIX,
 )
 
 
@@ -68,8 +78,10 @@ def _limit(setpoints, target, reach):
 
 
 @numba.njit(_SIGNATURE, cache=True)
-def plan_wheels(commands, setpoints, speeds, wheels, twists, radius, mean_gain, powers, limits):
-    """The period's commanded wheel speeds, rim speeds per substep and speeds at its end.
+def plan_wheels(
+    commands, setpoints, speeds, wheels, twists, radius, mean_gain, powers, limits, rims, final_rims
+):
+    """The period's commanded wheel speeds and speeds at its end; its rim speeds in place.
 
     Args:
         commands: (v [m/s], ω [rad/s]) per robot, (n, 2), finite.
@@ -82,11 +94,14 @@ def plan_wheels(commands, setpoints, speeds, wheels, twists, radius, mean_gain, 
         powers: D_j for j = 0..k, (k + 1, n); no rows without lag.
         limits: (ω_min, ω_max [rad/s], clip tolerance [rad/s], a_max T [m/s],
             α_max T [rad/s]), infinite steps for no limiter.
+        rims: filled with the rim speeds ρ r ω̄ [m/s] per substep, (k, n, 2), or (1, n, 2)
+            without lag.
+        final_rims: filled with the rim speeds [m/s] at the period's end, (n, 2); without
+            lag it may be ``rims[0]``.
 
     Returns:
-        The commanded wheel speeds (n, 2), the rim speeds ρ r ω̄ [m/s] per substep (k, n, 2)
-        or (1, n, 2) without lag, and the wheel speeds [rad/s] and rim speeds [m/s] at the
-        period's end (n, 2), new arrays.
+        The commanded wheel speeds and the wheel speeds at the period's end [rad/s], (n, 2)
+        each, new arrays.
     """
     low, high, tolerance = limits[0], limits[1], limits[2]
     reach = limits[3:5]
@@ -99,15 +114,12 @@ def plan_wheels(commands, setpoints, speeds, wheels, twists, radius, mean_gain, 
             saturated = _clip(np.dot(setpoints, wheels.T), low, high)
     robots = commands.shape[0]
     if powers.shape[0] == 0:
-        rims = np.empty((1, robots, 2))
         for i in range(robots):
             for j in range(2):
-                rims[0, i, j] = saturated[i, j] * radius[i]
-        return commanded, rims, saturated, rims[0]
+                final_rims[i, j] = rims[0, i, j] = saturated[i, j] * radius[i]
+        return commanded, saturated
     substeps = powers.shape[0] - 1
-    rims = np.empty((substeps, robots, 2))
     final = np.empty((robots, 2))
-    final_rims = np.empty((robots, 2))
     for i in range(robots):
         for j in range(2):
             gap = speeds[i, j] - saturated[i, j]
@@ -116,4 +128,4 @@ def plan_wheels(commands, setpoints, speeds, wheels, twists, radius, mean_gain, 
                 rims[step, i, j] = mean * radius[i]
             final[i, j] = saturated[i, j] + gap * powers[substeps, i]
             final_rims[i, j] = radius[i] * final[i, j]
-    return commanded, rims, final, final_rims
+    return commanded, final

@@ -56,7 +56,7 @@ class WheelPlan(NamedTuple):
         rim_speeds: rim speeds (s_l, s_r) = ρ r ω̄ [m/s] per substep, with ω̄ the wheels' mean
             speed over the substep and ρ r their actual radius, shape (substeps, n, 2); a
             single row (1, n, 2) when no robot has a lag, since they are then constant over
-            the period.
+            the period. The model's own array, refilled by its next period.
     """
 
     commanded: np.ndarray
@@ -89,8 +89,9 @@ class WheelModel:
         self._rate_limits = np.array([max_acceleration, max_angular_acceleration])
         self._speed_limits = (params.wheel_speed_min, params.wheel_speed_max, CLIP_TOLERANCE)
         # Per substep count k: the kernel's limits (ω_min, ω_max, clip tolerance, a_max T,
-        # α_max T) and the powers D_j = d^j, j = 0..k, of every robot's lag decay, (k + 1, n).
-        self._period: tuple[int, np.ndarray, np.ndarray] | None = None
+        # α_max T), the powers D_j = d^j, j = 0..k, of every robot's lag decay, (k + 1, n),
+        # and the period's rim speeds per substep, (k, n, 2) or (1, n, 2), filled in place.
+        self._period: tuple[int, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._radius = params.wheel_radius * wheel_radius_ratio
         # W: (v, ω) ↦ (ω_l, ω_r), as kinematics.wheel_speeds.
         self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width)
@@ -110,7 +111,9 @@ class WheelModel:
         self.speeds = np.zeros((actuator_lag.shape[0], 2))
         """Achieved wheel speeds (ω_l, ω_r) [rad/s] at the end of the last period, (n, 2)."""
         self.rim_speeds = self._radius[:, np.newaxis] * self.speeds
-        """Rim speeds [m/s] of :attr:`speeds` (the actual radius times them), (n, 2)."""
+        """Rim speeds [m/s] of :attr:`speeds` (the actual radius times them), (n, 2), filled
+        in place by every period (:attr:`WheelPlan.rim_speeds` too: use them before the
+        next)."""
 
     def plan(self, commands: np.ndarray, substeps: int) -> WheelPlan:
         """Advance the wheels by one control period of ``substeps`` substeps.
@@ -128,8 +131,10 @@ class WheelModel:
         """
         if self._period is None or self._period[0] != substeps:
             self._period = self._period_constants(substeps)
-        _, limits, powers = self._period
-        commanded, rims, self.speeds, self.rim_speeds = plan_wheels(
+        _, limits, powers, rims = self._period
+        if not self._lagged:  # constant speeds: the one row of rim speeds is also the end's
+            self.rim_speeds = rims[0]
+        commanded, self.speeds = plan_wheels(
             commands,
             self.setpoints,
             self.speeds,
@@ -139,14 +144,18 @@ class WheelModel:
             self._mean_gain,
             powers,
             limits,
+            rims,
+            self.rim_speeds,
         )
         return WheelPlan(commanded, rims)
 
-    def _period_constants(self, substeps: int) -> tuple[int, np.ndarray, np.ndarray]:
-        """The limits and lag powers :func:`~hqp_env.world.wheel_plan.plan_wheels` takes."""
+    def _period_constants(self, substeps: int) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+        """The limits, lag powers and rim speed rows :func:`~.wheel_plan.plan_wheels` takes."""
         steps = self._rate_limits * (substeps * self._substep)
         limits = np.array([*self._speed_limits, *steps.tolist()])
+        robots = self._decay.shape[0]
         if not self._lagged:
-            return substeps, limits, np.zeros((0, self._decay.shape[0]))
+            return substeps, limits, np.zeros((0, robots)), np.zeros((1, robots, 2))
         exponents = np.arange(substeps + 1)[:, np.newaxis]
-        return substeps, limits, self._decay[np.newaxis] ** exponents
+        powers = self._decay[np.newaxis] ** exponents
+        return substeps, limits, powers, np.zeros((substeps, robots, 2))
