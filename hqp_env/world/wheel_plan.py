@@ -21,6 +21,8 @@ and the powers D_j are the caller's: the same bits as the numpy code this replac
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -45,7 +47,19 @@ _SIGNATURE = numba.types.UniTuple(_MATRIX, 2)(
 )
 
 
-@numba.njit(cache=True)
+@numba.njit(_MATRIX(_INPUT, _INPUT), cache=True)
+def _wheel_speeds(twists, wheels):
+    """(ω_l, ω_r) = (v, ω) Wᵀ per row, (n, 2): numpy's ``twists @ wheels.T``."""
+    return np.dot(twists, wheels.T)
+
+
+@numba.njit(_MATRIX(_INPUT, _INPUT), cache=True)
+def _twists(speeds, inverse):
+    """(v, ω) = (ω_l, ω_r) W⁻ᵀ per row, (n, 2): numpy's ``speeds @ inverse``."""
+    return np.dot(speeds, inverse)
+
+
+@numba.njit(_MATRIX(_INPUT, numba.float64, numba.float64), cache=True)
 def _clip(wheels, low, high):
     """Every wheel speed clipped to [low, high], as np.minimum(np.maximum(·, low), high)."""
     out = np.empty_like(wheels)
@@ -57,7 +71,17 @@ def _clip(wheels, low, high):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(numba.boolean(_INPUT, _INPUT, numba.float64), cache=True)
+def _clipped(saturated, wheels, tolerance):
+    """Whether some wheel speed was clipped by more than ``tolerance``."""
+    for i in range(wheels.shape[0]):
+        for j in range(2):
+            if abs(saturated[i, j] - wheels[i, j]) > tolerance:
+                return True
+    return False
+
+
+@numba.njit(numba.boolean(_MATRIX, _INPUT, _VECTOR), cache=True)
 def _limit(setpoints, target, reach):
     """Move the setpoints (n, 2) towards the target by at most ``reach`` (2,), in place.
 
@@ -73,7 +97,7 @@ def _limit(setpoints, target, reach):
             if not short or abs(change) <= reach[j]:
                 setpoints[i, j] = target[i, j]
             else:
-                setpoints[i, j] = setpoints[i, j] + np.copysign(reach[j], change)
+                setpoints[i, j] = setpoints[i, j] + math.copysign(reach[j], change)
     return short
 
 
@@ -105,13 +129,12 @@ def plan_wheels(
     """
     low, high, tolerance = limits[0], limits[1], limits[2]
     reach = limits[3:5]
-    commanded = np.dot(commands, wheels.T)
+    commanded = _wheel_speeds(commands, wheels)
     saturated = _clip(commanded, low, high)
-    if np.isfinite(reach[0]) or np.isfinite(reach[1]):
-        clipped = np.abs(saturated - commanded).max() > tolerance
-        target = np.dot(saturated, twists) if clipped else commands
-        if _limit(setpoints, target, reach):
-            saturated = _clip(np.dot(setpoints, wheels.T), low, high)
+    if math.isfinite(reach[0]) or math.isfinite(reach[1]):
+        clipped = _clipped(saturated, commanded, tolerance)
+        if _limit(setpoints, _twists(saturated, twists) if clipped else commands, reach):
+            saturated = _clip(_wheel_speeds(setpoints, wheels), low, high)
     robots = commands.shape[0]
     if powers.shape[0] == 0:
         for i in range(robots):
