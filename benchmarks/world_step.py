@@ -7,15 +7,13 @@ and the real-time factor dt / step time of the world alone. The project's target
 real-time factor of at least 200 with the controller in the loop, so the world step alone
 should stay well under 250 µs.
 
-Most of a step is still Python, not the solver. Before each of the 10 substeps one C call
-reads (θ, ẋ, ẏ, θ̇, f, τ) of every body of the space and one writes them back
-(:class:`~hqp_env.world.chipmunk.BodyBatch`, about 1.7 µs together), with every robot's
-wheel forces computed in between from its velocity and its groove's heading (about 0.65 µs a
-robot in plain Python floats; numpy would cost more for up to 8 robots, at about 0.4 µs for
-each of the law's twenty-odd array operations); the readout reads every body once more.
-Chipmunk's own step is about 2.2 µs of the 6.5 µs of a substep for 4 robots; the readout
-(robot states, payload pose and pin forces as read-only arrays) costs about 14 µs and the
-wheel plan 7 µs per period, the speed limiter included.
+Most of a step is Chipmunk's own work now. A period is three compiled calls (numba): the
+wheel plan (speed limiter, saturation, lag; about 3.5 µs with its call), the 10 substeps
+(about 25 µs for 4 robots: per substep one C call reads (θ, ẋ, ẏ, θ̇, f, τ) of every body of
+the space, 0.23 µs, the wheel forces are computed, one writes back (f, τ), 0.18 µs, the
+grooves' angles are set and ``cpSpaceStep`` runs, 1.8 µs) and the readout of the robots'
+state, payload pose and pin forces (about 2 µs, and 3 µs more to build its views); the
+``Readout`` itself costs about 3 µs and the command check 1.3 µs.
 
 A sense call computes the offset points and their centroid, queries an obstacle part from a
 point only when the point lies in the part's bounding box widened by the sensor range

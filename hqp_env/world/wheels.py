@@ -90,8 +90,9 @@ class WheelModel:
         self._speed_limits = (params.wheel_speed_min, params.wheel_speed_max, CLIP_TOLERANCE)
         # Per substep count k: the kernel's limits (ω_min, ω_max, clip tolerance, a_max T,
         # α_max T), the powers D_j = d^j, j = 0..k, of every robot's lag decay, (k + 1, n),
-        # and the period's rim speeds per substep, (k, n, 2) or (1, n, 2), filled in place.
-        self._period: tuple[int, np.ndarray, np.ndarray, np.ndarray] | None = None
+        # and the period's rim speeds per substep, (k, n, 2) or (1, n, 2), and at its end,
+        # (n, 2), filled in place.
+        self._period: tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._radius = params.wheel_radius * wheel_radius_ratio
         # W: (v, ω) ↦ (ω_l, ω_r), as kinematics.wheel_speeds.
         self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width)
@@ -131,9 +132,7 @@ class WheelModel:
         """
         if self._period is None or self._period[0] != substeps:
             self._period = self._period_constants(substeps)
-        _, limits, powers, rims = self._period
-        if not self._lagged:  # constant speeds: the one row of rim speeds is also the end's
-            self.rim_speeds = rims[0]
+        _, limits, powers, rims, self.rim_speeds = self._period
         commanded, self.speeds = plan_wheels(
             commands,
             self.setpoints,
@@ -149,13 +148,16 @@ class WheelModel:
         )
         return WheelPlan(commanded, rims)
 
-    def _period_constants(self, substeps: int) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-        """The limits, lag powers and rim speed rows :func:`~.wheel_plan.plan_wheels` takes."""
+    def _period_constants(
+        self, substeps: int
+    ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The limits, lag powers and rim speed arrays :func:`~.wheel_plan.plan_wheels` takes."""
         steps = self._rate_limits * (substeps * self._substep)
         limits = np.array([*self._speed_limits, *steps.tolist()])
         robots = self._decay.shape[0]
-        if not self._lagged:
-            return substeps, limits, np.zeros((0, robots)), np.zeros((1, robots, 2))
+        if not self._lagged:  # constant speeds: the one row of rim speeds is also the end's
+            rims = np.zeros((1, robots, 2))
+            return substeps, limits, np.zeros((0, robots)), rims, rims[0]
         exponents = np.arange(substeps + 1)[:, np.newaxis]
         powers = self._decay[np.newaxis] ** exponents
-        return substeps, limits, powers, np.zeros((substeps, robots, 2))
+        return substeps, limits, powers, np.zeros((substeps, robots, 2)), np.zeros((robots, 2))

@@ -12,9 +12,12 @@ in a single-threaded pymunk space, so the same inputs give bit-identical runs. P
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
 
-The substep loop and the readout read and write every body of the space in one C call each,
-and sensing calls Chipmunk's C functions directly (:mod:`hqp_env.world.chipmunk`): the same
-functions as pymunk's properties, without their Python overhead.
+A period is three compiled calls (numba): the wheel plan (:mod:`hqp_env.world.wheel_plan`),
+the substeps (:mod:`hqp_env.world.substeps`) and the readout of the robots' state, the
+payload's pose and the pin forces (:mod:`hqp_env.world.drive_state`); they read and write
+every body of the space in one C call each and call Chipmunk's C functions directly
+(:mod:`hqp_env.world.chipmunk`), as sensing does from Python: the same functions as
+pymunk's properties, without their Python overhead.
 """
 
 from __future__ import annotations
