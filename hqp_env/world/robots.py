@@ -218,8 +218,8 @@ class WheelDrive:
         # Per robot its ± wheel force limit F_max / 2, and the law's (k, b / 2, h).
         self._wheel_limits = np.array(wheel_limits)
         self._constants = np.array([spec.slip_stiffness, self._half_track, substep])
-        # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
-        # offsets of the robots' and control bodies' records follow the space's bodies.
+        # Every body's records, one C call each (hqp_env.world.chipmunk): read before each
+        # substep, (f, τ) written back after it, and the state read after the period.
         self._substep_records = BodyBatch(space, RECORD_FIELDS)
         self._substep_loads = BodyBatch(space, LOAD_FIELDS)
         self._state_records = BodyBatch(space, STATE_FIELDS)
