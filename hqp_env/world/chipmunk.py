@@ -4,13 +4,22 @@ pymunk's properties wrap every C call in Python: ``body.velocity`` costs about 0
 which the C call ``cpBodyGetVelocity`` is 0.25 µs, ``body.force = f`` 0.35 µs against
 0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. The names below are the very C
 functions the properties call, so the results are bit-identical; they take the C handles of
-the space, bodies, shapes and constraints (:func:`handle`).
+the space, bodies, shapes and constraints (:func:`handle`), or in compiled code their
+addresses (:func:`address`).
 
 Before each of the 10 substeps of a control period the world reads the angle, angular
 velocity and velocity of every robot and writes its force, torque and control body's angle
-(:mod:`hqp_env.world.robots`): one C call each, that was 24 calls per substep for 4 robots.
-:class:`BodyBatch` reads or writes the fields of every body of the space in one call instead,
-through the C iterators of ``pymunk.batch``, which call the same getters and setters.
+(:mod:`hqp_env.world.substeps`). :class:`BodyBatch` reads or writes the fields of every body
+of the space in one call, through the C iterators of ``pymunk.batch``, which call the same
+getters and setters as the properties.
+
+The substeps and the state readout run in compiled code (numba), which calls the library
+through :data:`compiled_space_step`, :data:`compiled_each_body`,
+:data:`compiled_body_set_angle` and :data:`compiled_constraint_impulse`: they name its
+exported ``cpSpaceStep``, ``cpSpaceEachBody``, ``cpBodySetAngle`` and
+``cpConstraintGetImpulse``, which numba's linker resolves by symbol
+when it loads the code, from its cache as well (an address baked into cached code would be
+another process's).
 
 The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
@@ -23,36 +32,52 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import pymunk
+import pymunk._chipmunk
+from llvmlite import binding
+from numba import types
 from pymunk._chipmunk_cffi import ffi, lib
 from pymunk.batch import BodyFields, get_body_layout
 
 __all__ = [
     "BodyBatch",
-    "body_angle",
-    "body_position",
-    "constraint_impulse",
+    "address",
+    "compiled_body_set_angle",
+    "compiled_constraint_impulse",
+    "compiled_each_body",
+    "compiled_space_step",
     "handle",
     "new_point_query_info",
     "shape_point_query",
-    "space_step",
 ]
 
-#: ``body_angle(h) -> float`` [rad], as ``Body.angle``.
-body_angle = lib.cpBodyGetAngle
-#: ``body_position(h) -> cpVect`` (fields x, y) [m], as ``Body.position``.
-body_position = lib.cpBodyGetPosition
-#: ``constraint_impulse(h) -> float`` [N s], as ``Constraint.impulse``.
-constraint_impulse = lib.cpConstraintGetImpulse
 #: ``shape_point_query(h, (x, y), info) -> distance`` [m], as ``Shape.point_query``: fills
 #: ``info`` (from :func:`new_point_query_info`) with the closest point ``info.point`` and the
 #: distance's gradient ``info.gradient``.
 shape_point_query = lib.cpShapePointQuery
-#: ``space_step(h, dt)``: the C step of ``Space.step(dt)`` without pymunk's bookkeeping around
-#: it (a first-step mass check, and the additions, removals and post-step callbacks queued
-#: during the step): valid for a space whose bodies have a mass and whose callbacks do not
-#: change it, as the world's.
-space_step = lib.cpSpaceStep
+# The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
+binding.load_library_permanently(pymunk._chipmunk.__file__)
+#: In compiled code, ``compiled_space_step(space, dt)``: the C step of ``Space.step(dt)`` of
+#: the space at address ``space``, without pymunk's bookkeeping around it (a first-step mass
+#: check, and the additions, removals and post-step callbacks queued during the step): valid
+#: for a space whose bodies have a mass and whose callbacks do not change it, as the world's.
+compiled_space_step = types.ExternalFunction("cpSpaceStep", types.void(types.intp, types.float64))
+#: In compiled code, ``compiled_each_body(space, iterator, data)``: ``cpSpaceEachBody``, the
+#: C function at address ``iterator`` called with every body of the space and ``data``.
+compiled_each_body = types.ExternalFunction(
+    "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
+)
+#: In compiled code, ``compiled_body_set_angle(body, angle)``: ``Body.angle = angle`` [rad]
+#: for the body at address ``body``.
+compiled_body_set_angle = types.ExternalFunction(
+    "cpBodySetAngle", types.void(types.intp, types.float64)
+)
+#: In compiled code, ``compiled_constraint_impulse(constraint) -> float`` [N s]:
+#: ``Constraint.impulse`` of the constraint at that address.
+compiled_constraint_impulse = types.ExternalFunction(
+    "cpConstraintGetImpulse", types.float64(types.intp)
+)
 
 _each_body = lib.cpSpaceEachBody
 _get_fields = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
@@ -73,6 +98,11 @@ def handle(item: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint) 
     raise TypeError(
         f"expected a pymunk Space, Body, Shape or Constraint, got {type(item).__name__}"
     )
+
+
+def address(pointer: Any) -> int:
+    """The address of a C handle or other cffi pointer, as an integer for compiled code."""
+    return int(ffi.cast("intptr_t", pointer))
 
 
 def new_point_query_info() -> Any:
@@ -96,6 +126,11 @@ class BodyBatch:
     ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
     1.9 µs around this 0.55 µs call for 9 bodies, in its own Python.
 
+    Compiled code reads and writes as :meth:`read` and :meth:`write` do with
+    :data:`compiled_each_body`, the :attr:`addresses` and the :attr:`count` field, into the
+    array the last :meth:`read` returned: valid while no body is added, as the records then
+    stay where they are.
+
     Args:
         space: the space whose bodies to read and write (bodies may be added between reads;
             a removal moves the last body into the gap).
@@ -110,8 +145,16 @@ class BodyBatch:
         self._floats = ffi.gc(lib.pmFloatArrayNew(0), lib.pmFloatArrayFree)
         self._ids = ffi.gc(lib.pmIntArrayNew(0), lib.pmIntArrayFree)
         self._fields = self._iteration(fields)
-        self._view = memoryview(b"").cast("d")
-        self._num = self._max = 0  # the array's length and capacity the view is for
+        self.addresses = np.array(
+            [address(pointer) for pointer in (self._handle, self._fields, _get_fields, _set_fields)]
+        )
+        """The space's, the iteration data's and the getter's and setter's addresses, int64
+        (4,): ``compiled_each_body(addresses[0], addresses[2], addresses[1])`` reads."""
+        self.count = np.frombuffer(ffi.buffer(self._floats, ffi.sizeof("int")), np.intc)
+        """The C array's ``num`` field, int32 (1,), a view: the floats read, and where the
+        setter starts taking them; set it to 0 before every read and write."""
+        self._records = np.empty(0)
+        self._num = self._max = 0  # the array's length and capacity the records are for
 
     def _iteration(self, fields: BodyFields) -> Any:
         data = ffi.new("pmBatchedData *")
@@ -120,7 +163,7 @@ class BodyBatch:
         data.intArray = self._ids
         return data
 
-    def read(self) -> memoryview:
+    def read(self) -> np.ndarray:
         """Every body's record, as a writable view of doubles valid until the next read.
 
         The view's length is the number of bodies times :attr:`stride`; the record of a body
@@ -133,8 +176,8 @@ class BodyBatch:
         # capacity: a new view only then, or when the number of bodies changes.
         if floats.num != self._num or floats.max != self._max:
             self._num, self._max = floats.num, floats.max
-            self._view = memoryview(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES)).cast("d")
-        return self._view
+            self._records = np.frombuffer(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES))
+        return self._records
 
     def write(self) -> None:
         """Set every body's fields from the records of the last :meth:`read`.

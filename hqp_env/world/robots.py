@@ -45,36 +45,22 @@ steady slip v θ̇² h_sub m / (4 k): 7e-5 of the speed at 0.8 rad/s with the de
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 import pymunk
-from pymunk.batch import BodyFields
 
-from hqp_env.world.chipmunk import BodyBatch, handle, space_step
+from hqp_env.world.chipmunk import BodyBatch, address, handle
+from hqp_env.world.drive_state import ROW, STATE_FIELDS, read_drive_state
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
+from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS, run_substeps
 
 __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check_stiffness"]
 
 GROOVE_HALF_LENGTH = 1.0e6
 """Half length [m] of the lateral constraint's groove: far longer than any run travels."""
-
-#: A body's record around a substep, in pymunk.batch's packing order: (θ, ẋ, ẏ, θ̇, f_x, f_y,
-#: τ), read, then written back with the robots' wheel forces and the control bodies' angles.
-_SUBSTEP_FIELDS = (
-    BodyFields.ANGLE
-    | BodyFields.VELOCITY
-    | BodyFields.ANGULAR_VELOCITY
-    | BodyFields.FORCE
-    | BodyFields.TORQUE
-)
-#: A body's record for the state, in the same order: (θ, x, y, ẋ, ẏ, θ̇).
-_STATE_FIELDS = (
-    BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
-)
 
 
 @dataclass(frozen=True)
@@ -156,12 +142,18 @@ class DriveState(NamedTuple):
         lateral_slip: -ẋ sin θ + ẏ cos θ [m/s], (n,).
         wheel_slip: rim speed minus contact-point ground speed along the heading, (left,
             right) [m/s], (n, 2).
+        carried_pose: the carried body's (x, y, ψ) [m, m, rad], (3,) (see
+            :meth:`WheelDrive.carry`); ``None`` without one.
+        pin_forces: its pins' forces |impulse| / h [N] over the last substep h, (m,);
+            ``None`` without a carried body.
     """
 
     poses: np.ndarray
     velocities: np.ndarray
     lateral_slip: np.ndarray
     wheel_slip: np.ndarray
+    carried_pose: np.ndarray | None = None
+    pin_forces: np.ndarray | None = None
 
 
 class WheelDrive:
@@ -197,11 +189,10 @@ class WheelDrive:
         moment = pymunk.moment_for_box(spec.mass, size)
         check_stiffness(spec, moment, track_width, substep)
         self._half_track = 0.5 * track_width
-        self._stiffness = spec.slip_stiffness
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Shape] = []
-        self._controls: list[pymunk.Body] = []
-        self._wheel_limits: list[float] = []
+        controls: list[pymunk.Body] = []
+        wheel_limits: list[float] = []
         for (x, y, theta), scale in zip(poses.tolist(), traction_scale.tolist(), strict=True):
             body = pymunk.Body(spec.mass, moment)
             body.position = (x, y)
@@ -221,116 +212,138 @@ class WheelDrive:
             space.add(body, shape, control, groove)
             self.bodies.append(body)
             self.shapes.append(shape)
-            self._controls.append(control)
-            self._wheel_limits.append(0.5 * spec.traction_limit * scale)
-        # Every body's record, read and written in one C call (hqp_env.world.chipmunk); the
-        # offsets of the robots' and control bodies' records follow the space's bodies.
-        self._space_handle = handle(space)
-        self._substep_records = BodyBatch(space, _SUBSTEP_FIELDS)
-        self._state_records = BodyBatch(space, _STATE_FIELDS)
-        self._substep_size = self._state_size = -1  # floats laid out for: none yet
-        # Per robot: where its θ, ẋ, ẏ, θ̇, f_x, f_y, τ and its control body's θ are among
-        # the records, and its ± wheel force limit.
-        self._slots: list[tuple] = []
-        self._state_offsets: list[int] = []
+            controls.append(control)
+            wheel_limits.append(0.5 * spec.traction_limit * scale)
+        self._controls = controls  # keeps the C bodies behind the addresses alive
+        # Per robot its ± wheel force limit F_max / 2, and the law's (k, b / 2, h).
+        self._wheel_limits = np.array(wheel_limits)
+        self._constants = np.array([spec.slip_stiffness, self._half_track, substep])
+        # Every body's records, one C call each (hqp_env.world.chipmunk): read before each
+        # substep, (f, τ) written back after it, and the state read after the period.
+        self._substep_records = BodyBatch(space, RECORD_FIELDS)
+        self._substep_loads = BodyBatch(space, LOAD_FIELDS)
+        self._state_records = BodyBatch(space, STATE_FIELDS)
+        # The records the compiled calls read and write: laid out at their first call and
+        # whenever bodies come in. Per robot: its body's index in the space's order, int64
+        # (n,); where its state record (θ, x, y, ẋ, ẏ, θ̇) starts, int64 (n,), and the
+        # carried body's. The control bodies' addresses, to set their angles.
+        self._substep_view = self._loads_view = self._state_view = np.empty(0)
+        self._robot_order = np.zeros(len(self.bodies), dtype=np.int64)
+        self._control_addresses = np.array(
+            [address(handle(control)) for control in controls], dtype=np.int64
+        )
+        self._state_offsets = np.zeros(len(self.bodies), dtype=np.int64)
+        self._carried: pymunk.Body | None = None
+        self._carried_at = -1
+        self._pins = np.zeros(0, dtype=np.int64)
 
-    def _lay_out_substep(self, size: int) -> None:
-        """Find the robots' and control bodies' fields among ``size`` floats of records."""
-        records = self._substep_records
-        self._slots = []
-        for body, control, limit in zip(
-            self.bodies, self._controls, self._wheel_limits, strict=True
-        ):
-            at, heading_at = records.offset(body), records.offset(control)
-            fields = (at, at + 1, at + 2, at + 3, at + 4, at + 5, at + 6)  # θ, ẋ, ẏ, θ̇, f, τ
-            self._slots.append((*fields, heading_at, limit, -limit))
-        self._substep_size = size
-
-    def advance(self, rim_speeds: list[list[list[float]]], substep: float) -> None:
-        """Run physics substeps, each with its wheels' rim speeds.
-
-        Before each substep every robot gets its wheel force and torque and its groove is
-        aligned, then the space steps by h_sub. One C call reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-        of every body in the space, one writes them back, with the robots' wheel forces and
-        torques and the control bodies' angles θ̂ changed.
+    def carry(self, body: pymunk.Body, pins: list[pymunk.Constraint]) -> None:
+        """Read the pose of ``body`` and the forces of ``pins`` with every :meth:`state`.
 
         Args:
-            rim_speeds: per substep, rows (s_l, s_r) [m/s] per robot: the wheels' rim
-                speeds ρ r ω over the substep.
-            substep: the physics substep h_sub [s].
+            body: a body of the space (the payload).
+            pins: constraints of the space (the payload's pins).
         """
-        read, write = self._substep_records.read, self._substep_records.write
-        space, k, half_track = self._space_handle, self._stiffness, self._half_track
-        cos, sin = math.cos, math.sin
-        for rows in rim_speeds:
-            records = read()
-            if len(records) != self._substep_size:
-                self._lay_out_substep(len(records))
-            # strict=True's check costs a tenth of this loop, and the wheel plan has a row per
-            # robot by construction.
-            for slot, (left, right) in zip(self._slots, rows, strict=False):
-                theta_at, vx_at, vy_at, rate_at, fx_at, fy_at, torque_at, heading_at, limit, low = (
-                    slot
-                )
-                rate = records[rate_at]
-                heading = records[theta_at] + rate * substep
-                c = cos(heading)
-                s = sin(heading)
-                forward = records[vx_at] * c + records[vy_at] * s
-                turn = rate * half_track
-                force_left = k * (left - forward + turn)
-                force_right = k * (right - forward - turn)
-                if force_left > limit:
-                    force_left = limit
-                elif force_left < low:
-                    force_left = low
-                if force_right > limit:
-                    force_right = limit
-                elif force_right < low:
-                    force_right = low
-                total = force_left + force_right
-                records[fx_at] = total * c
-                records[fy_at] = total * s
-                records[torque_at] = (force_right - force_left) * half_track
-                records[heading_at] = heading
-            write()
-            space_step(space, substep)
+        self._carried = body
+        self._pins = np.array([address(handle(pin)) for pin in pins], dtype=np.int64)
+        self._state_view = np.empty(0)  # lay the records out again, with the body's
+
+    def _lay_out_substep(self) -> None:
+        """Find the robots' records among the space's records now, size the loads'."""
+        batch = self._substep_records
+        self._substep_view = batch.read()
+        self._loads_view = self._substep_loads.read()
+        self._robot_order = np.array([batch.offset(body) // batch.stride for body in self.bodies])
+
+    def _lay_out_state(self) -> None:
+        """Find the robots' and the carried body's records among the space's records now."""
+        batch = self._state_records
+        self._state_view = batch.read()
+        self._state_offsets = np.array([batch.offset(body) for body in self.bodies])
+        self._carried_at = -1 if self._carried is None else batch.offset(self._carried)
+
+    def advance(self, rim_speeds: np.ndarray, substeps: int) -> None:
+        """Run physics substeps with the wheels' rim speeds.
+
+        Before each substep every robot gets its wheel force and torque and its groove is
+        aligned, then the space steps by the substep h: one compiled call for the period
+        (:func:`~hqp_env.world.substeps.run_substeps`), which reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
+        of every body in the space and writes back (f_x, f_y, τ), with the robots' wheel
+        forces and torques, in one C call each per substep, and sets the control bodies'
+        angles θ̂.
+
+        Args:
+            rim_speeds: the wheels' rim speeds ρ r ω (s_l, s_r) [m/s] per substep and robot,
+                C-contiguous float64, shape (substeps, n, 2), or (1, n, 2) for the same
+                speeds in every substep.
+            substeps: how many substeps to run.
+
+        Raises:
+            RuntimeError: if a body was added to or removed from the space during a substep.
+        """
+        done = self._run(rim_speeds, substeps)
+        if done == 0 and substeps > 0:  # bodies were added since the last period
+            self._lay_out_substep()
+            done = self._run(rim_speeds, substeps)
+        if done != substeps:
+            raise RuntimeError(
+                f"the space's bodies changed during physics substep {done}; the drive lets "
+                "bodies be added only between periods"
+            )
+
+    def _run(self, rim_speeds: np.ndarray, substeps: int) -> int:
+        batch, loads = self._substep_records, self._substep_loads
+        return run_substeps(
+            self._substep_view,
+            batch.count,
+            batch.addresses,
+            self._loads_view,
+            loads.count,
+            loads.addresses,
+            self._robot_order,
+            self._control_addresses,
+            self._wheel_limits,
+            rim_speeds,
+            self._constants,
+            substeps,
+        )
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
 
+        With a carried body (:meth:`carry`), also its pose and its pins' forces; one
+        compiled call (:func:`~hqp_env.world.drive_state.read_drive_state`).
+
         Args:
-            rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, (n, 2).
+            rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, C-contiguous float64,
+                (n, 2).
         """
-        records = self._state_records.read()
-        if len(records) != self._state_size:
-            self._state_offsets = [self._state_records.offset(body) for body in self.bodies]
-            self._state_size = len(records)
-        values = records.tolist()
-        half_track = self._half_track
-        flat: list[float] = []
-        for at, (left, right) in zip(self._state_offsets, rim_speeds.tolist(), strict=True):
-            theta, x, y, vx, vy, rate = values[at : at + 6]
-            c, s = math.cos(theta), math.sin(theta)
-            forward = vx * c + vy * s
-            turn = rate * half_track
-            lateral = vy * c - vx * s
-            flat += (
-                x,
-                y,
-                theta,
-                vx,
-                vy,
-                rate,
-                lateral,
-                left - forward + turn,
-                right - forward - turn,
-            )
-        # One flat list through np.fromiter costs half of np.array on a list of rows.
-        table = np.fromiter(flat, float, len(flat)).reshape(-1, 9)
+        table = self._read_state(rim_speeds)
+        if not table.size:  # bodies were added since the last state
+            self._lay_out_state()
+            table = self._read_state(rim_speeds)
+        rows = len(self.bodies) * ROW
+        robots = table[:rows].reshape(-1, ROW)
+        carried = self._carried is not None
         return DriveState(
-            poses=table[:, 0:3],
-            velocities=table[:, 3:6],
-            lateral_slip=table[:, 6],
-            wheel_slip=table[:, 7:9],
+            poses=robots[:, 0:3],
+            velocities=robots[:, 3:6],
+            lateral_slip=robots[:, 6],
+            wheel_slip=robots[:, 7:9],
+            carried_pose=table[rows : rows + 3] if carried else None,
+            pin_forces=table[rows + 3 :] if carried else None,
+        )
+
+    def _read_state(self, rim_speeds: np.ndarray) -> np.ndarray:
+        batch = self._state_records
+        return read_drive_state(
+            self._state_view,
+            batch.count,
+            batch.addresses,
+            self._state_offsets,
+            self._carried_at,
+            self._pins,
+            rim_speeds,
+            self._half_track,
+            self._constants[2],
         )

@@ -12,9 +12,12 @@ in a single-threaded pymunk space, so the same inputs give bit-identical runs. P
    (:mod:`hqp_env.world.robots`), then the space steps by h;
 3. a :class:`~hqp_env.world.readouts.Readout` is taken.
 
-The substep loop and the readout read and write every body of the space in one C call each,
-and sensing calls Chipmunk's C functions directly (:mod:`hqp_env.world.chipmunk`): the same
-functions as pymunk's properties, without their Python overhead.
+A period is three compiled calls (numba): the wheel plan (:mod:`hqp_env.world.wheel_plan`),
+the substeps (:mod:`hqp_env.world.substeps`) and the readout of the robots' state, the
+payload's pose and the pin forces (:mod:`hqp_env.world.drive_state`); they read and write
+every body of the space in one C call each and call Chipmunk's C functions directly
+(:mod:`hqp_env.world.chipmunk`), as sensing does from Python: the same functions as
+pymunk's properties, without their Python overhead.
 """
 
 from __future__ import annotations
@@ -248,10 +251,10 @@ class World:
             self._payload_spec,
             None if yaw is None else float(yaw),
         )
+        self._drive.carry(self._payload.body, self._payload.pins)
+        drive = self._drive.state(self._wheels.rim_speeds)
         self._readout = dataclasses.replace(
-            self._readout,
-            payload_pose=self._payload.pose(),
-            pin_forces=self._payload.pin_forces(self._substep),
+            self._readout, payload_pose=drive.carried_pose, pin_forces=drive.pin_forces
         )
 
     def _checked_pin_points(self, pin_points: ArrayLike, points: np.ndarray) -> np.ndarray:
@@ -284,15 +287,14 @@ class World:
             ValueError: if the commands have the wrong shape or are not finite.
         """
         plan = self._wheels.plan(self._command_array(commands), self._substeps)
-        rims = plan.rim_speeds.tolist()
         self._contacts.start_period()
-        self._drive.advance(rims if len(rims) > 1 else rims * self._substeps, self._substep)
+        self._drive.advance(plan.rim_speeds, self._substeps)
         self._steps += 1
         self._readout = self._take_readout(plan.commanded, self._contacts.period_contacts())
         return self._readout
 
     def _command_array(self, commands: ArrayLike) -> np.ndarray:
-        array = np.asarray(commands, dtype=float)
+        array = np.asarray(commands, dtype=float, order="C")
         if array.shape != (self._n, 2):
             raise ValueError(
                 f"commands must have shape ({self._n}, 2), rows (v [m/s], ω [rad/s]) per robot, "
@@ -310,15 +312,14 @@ class World:
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
         wheels = self._wheels
         drive = self._drive.state(wheels.rim_speeds)
-        payload = self._payload
         # The readout makes its arrays read-only; the wheel model's speeds may be among them
         # uncopied, as the model replaces them every period and never writes into them.
         return Readout(
             time=self._steps * self._dt,
             poses=drive.poses,
             velocities=drive.velocities,
-            payload_pose=payload.pose() if payload is not None else None,
-            pin_forces=payload.pin_forces(self._substep) if payload is not None else None,
+            payload_pose=drive.carried_pose,
+            pin_forces=drive.pin_forces,
             lateral_slip=drive.lateral_slip,
             wheel_speeds_commanded=commanded,
             wheel_speeds_achieved=wheels.speeds,
