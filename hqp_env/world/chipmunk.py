@@ -4,7 +4,7 @@ pymunk's properties wrap every C call in Python: ``body.velocity`` costs about 0
 which the C call ``cpBodyGetVelocity`` is 0.25 µs, ``body.force = f`` 0.35 µs against
 0.26 µs, ``space.step`` 0.95 µs around a 0.3 µs call. The names below are the very C
 functions the properties call, so the results are bit-identical; they take the C handles of
-the space, bodies, shapes and constraints (:func:`handle`), or in compiled code their
+the space, bodies and constraints (:func:`handle`), or in compiled code their
 addresses (:func:`address`).
 
 Before each of the 10 substeps of a control period the world reads the angle, angular
@@ -21,7 +21,7 @@ exported ``cpSpaceStep``, ``cpSpaceEachBody``, ``cpBodySetAngle`` and
 when it loads the code, from its cache as well (an address baked into cached code would be
 another process's).
 
-The handles (``Space._space``, ``Body._body``, ``Shape._shape``, ``Constraint._constraint``),
+The handles (``Space._space``, ``Body._body``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
 since pymunk 6; the batch fields and layouts used here are pymunk 7.4's);
 tests/world/test_world_chipmunk.py checks everything here against pymunk's public API, so an
@@ -48,14 +48,8 @@ __all__ = [
     "compiled_each_body",
     "compiled_space_step",
     "handle",
-    "new_point_query_info",
-    "shape_point_query",
 ]
 
-#: ``shape_point_query(h, (x, y), info) -> distance`` [m], as ``Shape.point_query``: fills
-#: ``info`` (from :func:`new_point_query_info`) with the closest point ``info.point`` and the
-#: distance's gradient ``info.gradient``.
-shape_point_query = lib.cpShapePointQuery
 # The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
 binding.load_library_permanently(pymunk._chipmunk.__file__)
 #: In compiled code, ``compiled_space_step(space, dt)``: the C step of ``Space.step(dt)`` of
@@ -85,29 +79,20 @@ _set_fields = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
 _FLOAT_BYTES = ffi.sizeof("cpFloat")
 
 
-def handle(item: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint) -> Any:
-    """The C handle of a pymunk space, body, shape or constraint, for the functions above."""
+def handle(item: pymunk.Space | pymunk.Body | pymunk.Constraint) -> Any:
+    """The C handle of a pymunk space, body or constraint, for the functions above."""
     if isinstance(item, pymunk.Space):
         return item._space
     if isinstance(item, pymunk.Body):
         return item._body
-    if isinstance(item, pymunk.Shape):
-        return item._shape
     if isinstance(item, pymunk.Constraint):
         return item._constraint
-    raise TypeError(
-        f"expected a pymunk Space, Body, Shape or Constraint, got {type(item).__name__}"
-    )
+    raise TypeError(f"expected a pymunk Space, Body or Constraint, got {type(item).__name__}")
 
 
 def address(pointer: Any) -> int:
     """The address of a C handle or other cffi pointer, as an integer for compiled code."""
     return int(ffi.cast("intptr_t", pointer))
-
-
-def new_point_query_info() -> Any:
-    """A ``cpPointQueryInfo`` for :func:`shape_point_query` to fill (reusable)."""
-    return ffi.new("cpPointQueryInfo *")
 
 
 class BodyBatch:

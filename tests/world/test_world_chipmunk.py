@@ -44,17 +44,6 @@ def test_compiled_constraint_impulse_is_the_properties():
     assert compiled_impulse(chipmunk.address(chipmunk.handle(pin))) == pin.impulse != 0.0
 
 
-@pytest.mark.parametrize("point", [(2.0, 2.5), (3.1, 0.9), (-4.0, 7.0)])
-def test_shape_point_query_matches_shape_point_query(point):
-    _, _, _, obstacle = moving_pair()
-    info = chipmunk.new_point_query_info()
-    distance = chipmunk.shape_point_query(chipmunk.handle(obstacle), point, info)
-    expected = obstacle.point_query(point)
-    assert distance == expected.distance
-    assert (info.point.x, info.point.y) == tuple(expected.point)
-    assert (info.gradient.x, info.gradient.y) == tuple(expected.gradient)
-
-
 def test_compiled_space_step_gives_the_same_state_as_space_step():
     ours, body, _, _ = moving_pair()
     theirs, reference, _, _ = moving_pair()
@@ -67,7 +56,7 @@ def test_compiled_space_step_gives_the_same_state_as_space_step():
 
 
 def test_handle_names_what_it_accepts():
-    with pytest.raises(TypeError, match="pymunk Space, Body, Shape or Constraint"):
+    with pytest.raises(TypeError, match="pymunk Space, Body or Constraint"):
         chipmunk.handle(object())
 
 
