@@ -156,13 +156,12 @@ def test_minimally_rigid_edges_carry_a_large_team():
 
 
 def test_an_svd_failure_also_falls_back_to_the_zero_command(monkeypatch):
-    import hqp_env.hqp.solver as solver_module
+    import hqp_env.hqp.descent as descent
 
-    def no_convergence(M):
-        return None, None, None, 1
+    def no_convergence(*_state):
+        raise np.linalg.LinAlgError("SVD did not converge")  # what numba's LAPACK call raises
 
-    monkeypatch.setattr(solver_module.lapack, "dgesdd", no_convergence)
-    monkeypatch.setattr(solver_module.lapack, "dgesvd", no_convergence)
+    monkeypatch.setattr(descent, "descend", no_convergence)
     controller = TransportController(SQUARE, FRONT, stage=Stage.CARRYING)
     output = controller.step(perturbed_start(seed=0, spread=0.0), [1.0, 0.0, 0.0])
     assert output.fallback and not output.result.success

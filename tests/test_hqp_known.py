@@ -190,16 +190,24 @@ def test_malformed_problems_raise_clear_errors(levels, G, h, message):
 
 
 def test_an_svd_failure_is_reported_as_failed(monkeypatch):
-    import hqp_env.hqp.solver as solver_module
+    import hqp_env.hqp.descent as descent
 
-    def no_convergence(M):
-        return None, None, None, 1
+    def no_convergence(*_state):
+        raise np.linalg.LinAlgError("SVD did not converge")  # what numba's LAPACK call raises
 
-    monkeypatch.setattr(solver_module.lapack, "dgesdd", no_convergence)
-    monkeypatch.setattr(solver_module.lapack, "dgesvd", no_convergence)
+    monkeypatch.setattr(descent, "descend", no_convergence)
     result = solve_hqp([Level(A=np.eye(2), b=vec(1.0, 1.0))])
     assert result.status is HQPStatus.FAILED
-    assert "SVD did not converge" in result.message
+    assert "level 0" in result.message and "SVD did not converge" in result.message
+    assert np.isnan(result.x).all()
+
+
+def test_a_decomposition_error_inside_the_compiled_descent_is_reported_as_failed():
+    # Unchecked input with a NaN reaches LAPACK's SVD, which refuses it.
+    level = Level(A=np.array([[1.0, np.nan]]), b=vec(1.0))
+    result = HQPSolver().solve([level], check=False)
+    assert result.status is HQPStatus.FAILED
+    assert result.message.startswith("level 0: ")
     assert np.isnan(result.x).all()
 
 

@@ -25,7 +25,8 @@ Closed form first: the unconstrained least-squares step z = (A_k N)^+ (b_k - A_k
 minimum-norm choice) is the level's exact optimum whenever it satisfies every kept inequality
 and the level's own, since the constrained optimum cannot do better. piqp is called only when
 it does not; without active inequalities the result is exactly the paper's pseudo-inverse
-cascade.
+cascade. The closed-form steps are compiled (:mod:`hqp_env.hqp.descent`): one call descends
+through the levels until one needs piqp, which is solved here, and the next call goes on.
 """
 
 from __future__ import annotations
@@ -35,18 +36,15 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import blas, lapack
 
+from hqp_env.hqp import descent as kernel
+from hqp_env.hqp.descent import FEASIBILITY_TOL
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
 from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
 
 __all__ = ["HQPSolver", "solve_hqp"]
 
-#: An inequality row with C x - d <= this holds.
-FEASIBILITY_TOL = 1e-9
-#: Singular values below this fraction of a level's Frobenius norm are zero (rank decisions).
-RANK_TOL = 1e-10
 #: Least slack [units of d] a level gets on every bound kept from above: a set narrower than
 #: piqp's tolerance stalls it.
 KEEP_SLACK = 1e-8
@@ -76,172 +74,117 @@ class _HardRows(NamedTuple):
 
 
 class _Descent:
-    """What the levels solved so far leave to the next: a point, free directions, inequalities.
+    """One solve's stacked problem and the state the compiled descent updates.
 
-    Attributes:
-        x: optimum of the levels so far.
-        basis: orthonormal N (n_x, r) of the directions that keep their optima; ``None``
-            while every direction is free (N = I).
-        free_dimension: r, the number of free directions (n_x while N = I).
-        C, d: inequalities every later point must satisfy (hard rows, then kept soft rows).
-        feasible: whether x satisfies C x <= d (to the solver's tolerance).
-        at_origin: whether x is still the starting point 0 (no level has moved it).
-        _upper: max(d, C x) once x comes from piqp, else d, plus ``FEASIBILITY_TOL``: a
-            closed-form step is taken when it exceeds no bound by more than x already does
-            (piqp's round-off). ``None`` until first needed after a piqp point (see
-            :meth:`move_to_solution`).
+    The arrays are those of :func:`hqp_env.hqp.descent.descend` (see its module docstring):
+    A, b stack the levels' objectives, C, d the hard rows and then every level's
+    inequalities; ``layout`` gives each level's row ranges, the final minimum-norm stage last.
     """
 
-    def __init__(self, hard: _HardRows) -> None:
-        self.x = np.zeros(hard.C.shape[1])
-        self.at_origin = True
-        self.basis: np.ndarray | None = None
-        self.free_dimension = hard.C.shape[1]
-        self._C, self._d = hard.C, hard.d
-        self._upper: np.ndarray | None = hard.upper
-        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        self.feasible = hard.feasible
-
-    def _stack_pending(self) -> None:
-        """Append the rows given to ``keep`` (stacked only when needed: often they are not)."""
-        if self._pending:
-            Cs, ds, uppers = zip(*self._pending, strict=True)
-            self._upper = np.concatenate((self._bounds(), *uppers))  # before C and d grow
-            self._C = np.concatenate((self._C, *Cs))
-            self._d = np.concatenate((self._d, *ds))
-            self._pending.clear()
+    def __init__(self, levels: Sequence[Level], hard: _HardRows, n_x: int) -> None:
+        layout: list[int] = []
+        objectives, inequalities, bounds = [], [hard.C], [hard.d]
+        a_rows, c_rows = 0, hard.C.shape[0]
+        for level in levels:
+            a_start, c_start = a_rows, c_rows
+            kind = 0
+            if level.A is not None:
+                objectives.append((level.A, level.b))
+                a_rows += level.A.shape[0]
+                kind |= kernel.HAS_OBJECTIVE
+            if level.C is not None:
+                inequalities.append(level.C)
+                bounds.append(level.d)
+                c_rows += level.C.shape[0]
+                kind |= kernel.HAS_INEQUALITIES
+            layout += (a_start, a_rows, c_start, c_rows, kind)
+        layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
+        self.layout = np.array(layout, dtype=np.int64).reshape(-1, 5)
+        self.A = _stacked([A for A, _ in objectives], (0, n_x))
+        self.b = _stacked([b for _, b in objectives], (0,))
+        self.C = _stacked(inequalities, (0, n_x))
+        self.d = _stacked(bounds, (0,))
+        self.x = np.zeros(n_x)
+        self.basis = np.empty((n_x, n_x))
+        self.step = np.empty((n_x, n_x))
+        hard_count = hard.C.shape[0]
+        self.bounds = np.empty(c_rows)
+        self.bounds[:hard_count] = hard.upper
+        self.rows = np.zeros(c_rows, dtype=np.int8)
+        self.rows[:hard_count] = kernel.KEPT
+        self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)
+        self.state[kernel.FREE] = n_x
+        self.state[kernel.IDENTITY] = 1
+        self.state[kernel.FEASIBLE] = hard.feasible
+        self.state[kernel.AT_ORIGIN] = 1
 
     @property
-    def C(self) -> np.ndarray:
-        self._stack_pending()
-        return self._C
+    def level(self) -> int:
+        """The level being solved (the level count + 1 once the minimum-norm stage is done)."""
+        return int(self.state[kernel.LEVEL])
 
-    @property
-    def d(self) -> np.ndarray:
-        self._stack_pending()
-        return self._d
+    def descend(self) -> int:
+        """Solve levels in closed form from the current one; see :func:`kernel.descend`."""
+        return kernel.descend(
+            self.A, self.b, self.C, self.d, self.layout,
+            self.x, self.basis, self.bounds, self.rows, self.state, self.step,
+        )  # fmt: skip
 
-    def move_to(self, x: np.ndarray) -> None:
-        """Take a closed-form point that :meth:`admits` accepted."""
-        self.x, self.feasible, self.at_origin = x, True, False
+    def move(self, z: np.ndarray) -> None:
+        """Move to x + N z, a point solved by piqp; see :func:`kernel.move`."""
+        kernel.move(self.C, self.d, self.x, self.basis, self.bounds, self.rows, self.state, z)
 
-    def move_to_solution(self, x: np.ndarray) -> None:
-        """Take a point solved by piqp, which satisfies the kept rows to its tolerance.
-
-        The kept rows' bounds at x are computed by :meth:`_bounds` when a later step is
-        checked, which a last level solved by piqp (the common case) never asks for.
-        """
-        self.move_to(x)
-        self._stack_pending()
-        self._upper = None
-
-    def _bounds(self) -> np.ndarray:
-        """The bounds ``_upper`` of the rows stacked so far (see :meth:`move_to_solution`)."""
-        if self._upper is None:  # x is still the piqp point: any move is checked here first
-            self._upper = np.maximum(self._d, self._C @ self.x) + FEASIBILITY_TOL
-        return self._upper
+    def narrow_to_null_space(self, C: np.ndarray, scale: float) -> None:
+        """Keep only the free directions along which C x does not change."""
+        kernel.narrow_to_null_space(self.project(C), scale, self.basis, self.state)
 
     def project(self, matrix: np.ndarray) -> np.ndarray:
-        return matrix if self.basis is None else matrix @ self.basis
+        """The matrix in the free coordinates z: matrix N."""
+        if self.state[kernel.IDENTITY]:
+            return matrix
+        return matrix @ self.basis[: self.state[kernel.FREE]].T
 
-    def point(self, z: np.ndarray) -> np.ndarray:
-        return self.x + (z if self.basis is None else self.basis @ z)
+    def inequalities(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Level k's rows C_k, d_k (all of them, open or not)."""
+        start, stop = self.layout[k, kernel.C_START], self.layout[k, kernel.C_STOP]
+        return self.C[start:stop], self.d[start:stop]
 
-    def admits(self, x: np.ndarray) -> bool:
-        """Whether x exceeds no kept bound by more than the current point does (+ tolerance)."""
-        C = self.C
-        return np.count_nonzero(C @ x <= self._bounds()) == C.shape[0]
-
-    def restricted(
-        self, C_own: np.ndarray | None = None, d_own: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def restricted(self, k: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Inequalities in the free coordinates z, (C N, d - C x), for a QP in z.
 
-        The kept rows, preceded by the level's own rows ``C_own x <= d_own`` if given (they
-        must hold at x). Once x is feasible, every slack is raised to at least ``KEEP_SLACK``:
-        rows active at x would otherwise leave piqp sets narrower than its tolerance, where its
-        multipliers blow up and it does not converge. So each level may exceed a bound by at
-        most ``KEEP_SLACK`` more than the level above: K levels keep every bound to
+        The kept rows, preceded by level k's open rows if k is given (they must hold at x).
+        Once x is feasible, every slack is raised to at least ``KEEP_SLACK``: rows active at
+        x would otherwise leave piqp sets narrower than its tolerance, where its multipliers
+        blow up and it does not converge. So each level may exceed a bound by at most
+        ``KEEP_SLACK`` more than the level above: K levels keep every bound to
         (K + 1) * KEEP_SLACK.
         """
-        C_all, d_all = self.C, self.d
-        if C_own is not None:
-            C_all, d_all = np.concatenate((C_own, C_all)), np.concatenate((d_own, d_all))
+        kept = self.rows == kernel.KEPT
+        if k is not None:
+            start = self.layout[k, kernel.C_START]
+            own = np.flatnonzero(self.rows[start : self.layout[k, kernel.C_STOP]] == kernel.OPEN)
+            selected = np.concatenate((own + start, np.flatnonzero(kept)))
+            C_all, d_all = self.C[selected], self.d[selected]
+        else:
+            C_all, d_all = self.C[kept], self.d[kept]
         C, slack = self.project(C_all), d_all - C_all @ self.x
-        if not self.feasible:
+        if not self.state[kernel.FEASIBLE]:
             return C, slack
         return C, np.maximum(slack, KEEP_SLACK)
 
-    def narrow(self, kernel: np.ndarray) -> None:
-        """Keep only the free directions N @ kernel."""
-        self.free_dimension = kernel.shape[1]
-        if self.basis is None:
-            self.basis = kernel
-        elif kernel.shape[1]:
-            self.basis = self.basis @ kernel
-        else:  # no direction left (a full-rank level, as often the last): skip the product
-            self.basis = np.zeros((self.basis.shape[0], 0))
 
-    def keep(self, C: np.ndarray, d: np.ndarray, upper: np.ndarray) -> None:
-        """Add rows C x <= d, upper = d + ``FEASIBILITY_TOL``, that later points must satisfy."""
-        self._pending.append((C, d, upper))
+def _stacked(parts: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
+    """The parts stacked along rows, as one C-contiguous writable float64 array.
 
-
-class _LeastSquaresStep:
-    """min ||A (x̄ + N z) - b|| in closed form: the minimum-norm z and null(A N), by SVD.
-
-    Singular values below ``RANK_TOL`` times the Frobenius norm of A count as zero, so a level
-    whose rows all lie in the span of the levels above gets rank 0 rather than an inverted
-    round-off.
+    A single part that already is one is used as it is (most levels have one array of each).
     """
-
-    def __init__(self, descent: _Descent, A: np.ndarray, b: np.ndarray) -> None:
-        self.M = descent.project(A)
-        self.c = b if descent.at_origin else b - A @ descent.x  # A 0 = 0 at the start
-        U, s, Vt = _svd(self.M)
-        # BLAS's dnrm2 scales as it sums: no overflow even for entries of 1e200.
-        rank = _rank(s, blas.dnrm2(A.ravel()))
-        self.z = ((self.c @ U)[:rank] / s[:rank]) @ Vt[:rank]
-        self.kernel = Vt[rank:].T
-
-
-def _null_space(M: np.ndarray, scale: float) -> np.ndarray:
-    """Orthonormal basis of null(M), singular values below ``RANK_TOL * scale`` taken as 0."""
-    _, s, Vt = _svd(M)
-    return Vt[_rank(s, scale) :].T
-
-
-def _rank(s: np.ndarray, scale: float) -> int:
-    """How many singular values s exceed ``RANK_TOL * scale``.
-
-    Counted on Python floats: for the few values of a level, cheaper than numpy's comparison
-    and count.
-    """
-    tol = RANK_TOL * scale
-    return sum(value > tol for value in s.tolist())
-
-
-class DecompositionError(RuntimeError):
-    """LAPACK's SVD did not converge (reported as a FAILED solve, never raised to the caller)."""
-
-
-def _svd(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Full SVD M = U diag(s) Vᵀ by LAPACK, called through scipy's thin wrappers.
-
-    For the small matrices of a control step this costs a third to a half of
-    ``numpy.linalg.svd``, whose Python-side checks dominate at these sizes. The
-    divide-and-conquer driver (dgesdd, twice as fast as dgesvd from 60 x 64 up) is tried
-    first and the QR-iteration driver (dgesvd) if it does not converge.
-    """
-    m, r = M.shape
-    if m == 0 or r == 0:
-        return np.eye(m), np.zeros(0), np.eye(r)
-    U, s, Vt, info = lapack.dgesdd(M)
-    if info != 0:
-        U, s, Vt, info = lapack.dgesvd(M)
-    if info != 0:
-        raise DecompositionError(f"LAPACK's SVD did not converge (info = {info})")
-    return U, s, Vt
+    if len(parts) == 1:
+        part = parts[0]
+        if part.flags.c_contiguous and part.flags.writeable and part.dtype == np.float64:
+            return part
+    if not parts:
+        return np.zeros(empty)
+    return np.concatenate(parts, dtype=np.float64)
 
 
 class HQPSolver:
@@ -277,26 +220,33 @@ class HQPSolver:
             checked, G, h, n_x = validated_problem(levels, G, h)
         else:
             checked, n_x = list(levels), _variable_count(levels, G)
-        descent = _Descent(self._hard_rows(n_x, G, h))
-        violations: list[np.ndarray] = []
-        iterations: list[int] = []
+        descent = _Descent(checked, self._hard_rows(n_x, G, h), n_x)
+        settled: dict[int, np.ndarray] = {}
+        iterations = [0] * (len(checked) + 1)  # the minimum-norm stage's last
         try:
-            for level in checked:
-                w, spent = self._solve_level(descent, level.A, level.b, level.C, level.d)
-                violations.append(w)
-                iterations.append(spent)
-            minimum_norm_iterations = 0
-            if descent.free_dimension:
-                _, minimum_norm_iterations = self._solve_level(
-                    descent, *_minimum_norm_objective(n_x), None, None
-                )
-        except (QPSolveError, DecompositionError) as failure:
-            stage = f"level {len(violations)}" if len(violations) < len(checked) else "min-norm"
+            action = descent.descend()
+            while action != kernel.DONE:
+                k = descent.level
+                if action == kernel.SETTLE:
+                    settled[k], spent = self._settle_violation(descent, k)
+                else:
+                    spent = self._solve_objective(descent, checked, k, n_x)
+                iterations[k] += spent
+                action = descent.descend()
+        except (QPSolveError, np.linalg.LinAlgError) as failure:
+            k = descent.level
+            stage = f"level {k}" if k < len(checked) else "min-norm"
             infeasible = isinstance(failure, QPSolveError) and failure.infeasible
             status = HQPStatus.INFEASIBLE if infeasible else HQPStatus.FAILED
+            if isinstance(failure, np.linalg.LinAlgError):
+                failure = f"LAPACK's {failure}"
             return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
-        trace = SolveTrace(tuple(checked), tuple(violations), tuple(iterations), G, h)
-        return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm_iterations, trace=trace)
+        violations = tuple(
+            settled.get(k, _NO_ROWS if level.C is None else np.zeros(level.C.shape[0]))
+            for k, level in enumerate(checked)
+        )
+        trace = SolveTrace(tuple(checked), violations, tuple(iterations[:-1]), G, h)
+        return HQPResult(descent.x, HQPStatus.SOLVED, iterations[-1], trace=trace)
 
     def _hard_rows(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
         """The solve's starting rows; their bounds kept from the last solve while h is equal.
@@ -315,73 +265,30 @@ class HQPSolver:
             kept.C if G is None else G, kept.d if h is None else h, kept.upper, kept.feasible
         )
 
-    def _solve_level(
-        self,
-        descent: _Descent,
-        A: np.ndarray | None,
-        b: np.ndarray | None,
-        C: np.ndarray | None,
-        d: np.ndarray | None,
-    ) -> tuple[np.ndarray, int]:
-        """Solve one level, update ``descent``; return the violation w* and piqp iterations."""
-        w, upper = (_NO_ROWS, None) if C is None else (np.zeros(C.shape[0]), d + FEASIBILITY_TOL)
-        spent = 0
-        step = None
-        if descent.free_dimension and A is not None:
-            step = _LeastSquaresStep(descent, A, b)
-            if self._accept_closed_form(descent, step, C, d, upper):
-                return w, spent
-        if C is not None and not (
-            descent.feasible and np.count_nonzero(C @ descent.x <= upper) == C.shape[0]
-        ):
-            w, spent = self._settle_violation(descent, C, d)
-            holding = w == 0.0
-            C, d, upper = C[holding], d[holding], upper[holding]
-            step = None
-            if descent.free_dimension and A is not None:
-                step = _LeastSquaresStep(descent, A, b)
-                if self._accept_closed_form(descent, step, C, d, upper):
-                    return w, spent
-        if step is not None:
-            C_rows, d_rows = descent.restricted(C, d)
-            M = step.M
-            solution = self.backend.solve(M.T @ M, -(M.T @ step.c), C_rows, d_rows)
-            spent += solution.iterations
-            descent.move_to_solution(descent.point(solution.x))
-            descent.narrow(step.kernel)
-        if C is not None:
-            descent.keep(C, d, upper)
-        return w, spent
+    def _solve_objective(self, descent: _Descent, levels: Sequence[Level], k: int, n_x: int) -> int:
+        """Minimise level k's objective by piqp under its open rows and the kept rows.
 
-    @staticmethod
-    def _accept_closed_form(
-        descent: _Descent,
-        step: _LeastSquaresStep,
-        C: np.ndarray | None,
-        d: np.ndarray | None,
-        upper: np.ndarray | None,
-    ) -> bool:
-        """Take the least-squares step if it satisfies every inequality; tell whether it did.
-
-        ``upper`` is d + ``FEASIBILITY_TOL`` (computed once per level by the caller).
+        The level's closed-form step broke an inequality. Moves to the optimum (the next
+        descent narrows N by the step's null space and keeps the level's rows); returns the
+        piqp iterations.
         """
-        x = descent.point(step.z)
-        if not descent.admits(x) or (C is not None and np.count_nonzero(C @ x > upper)):
-            return False
-        descent.move_to(x)
-        descent.narrow(step.kernel)
-        if C is not None:
-            descent.keep(C, d, upper)
-        return True
+        A, b = (levels[k].A, levels[k].b) if k < len(levels) else _minimum_norm_objective(n_x)
+        M = descent.project(A)
+        c = b if descent.state[kernel.AT_ORIGIN] else b - A @ descent.x
+        C_rows, d_rows = descent.restricted(k)
+        solution = self.backend.solve(M.T @ M, -(M.T @ c), C_rows, d_rows)
+        descent.move(solution.x)
+        descent.state[kernel.PHASE] = kernel.STEPPED
+        return solution.iterations
 
-    def _settle_violation(
-        self, descent: _Descent, C: np.ndarray, d: np.ndarray
-    ) -> tuple[np.ndarray, int]:
-        """Move to a point of least violation of C x <= d; fix the violated rows as equalities.
+    def _settle_violation(self, descent: _Descent, k: int) -> tuple[np.ndarray, int]:
+        """Move to a point of least violation of level k's rows; fix the violated ones.
 
-        Solves min ||w||² over (z, w) s.t. C (x̄ + N z) - w <= d and the kept rows. Returns
-        w* and the piqp iterations.
+        Solves min ||w||² over (z, w) s.t. C_k (x̄ + N z) - w <= d_k and the kept rows; the
+        violated rows become equalities (N shrinks to their null space) and are dropped from
+        the level's inequalities. Returns w* and the piqp iterations.
         """
+        C, d = descent.inequalities(k)
         C_own, d_own = descent.project(C), d - C @ descent.x
         C_kept, d_kept = descent.restricted()
         r, m = C_own.shape[1], C_own.shape[0]
@@ -393,11 +300,14 @@ class HQPSolver:
         G[:m, r:] = -np.eye(m)
         G[m:, :r] = C_kept
         solution = self.backend.solve(P, np.zeros(r + m), G, np.concatenate((d_own, d_kept)))
-        descent.move_to_solution(descent.point(solution.x[:r]))
+        descent.move(solution.x[:r])
         w = _violation(C @ descent.x - d)
         violated = w > 0.0
         if np.count_nonzero(violated):
-            descent.narrow(_null_space(descent.project(C[violated]), float(np.linalg.norm(C))))
+            descent.narrow_to_null_space(C[violated], float(np.linalg.norm(C)))
+            start = descent.layout[k, kernel.C_START]
+            descent.rows[start + np.flatnonzero(violated)] = kernel.DROPPED
+        descent.state[kernel.PHASE] = kernel.SETTLED
         return w, solution.iterations
 
 
