@@ -15,9 +15,10 @@ becomes N V_{\rho:} and the level's rows are kept with bound d_i + ``FEASIBILITY
 minimum-norm stage is the step of A = I, b = 0 (M = N, c = -\bar x).
 
 :func:`descend` takes such steps level after level and stops where one fails, telling the
-solver whether the level first needs its violation settled or its QP solved by piqp;
-:func:`move` and :func:`narrow_to_null_space` are the state updates of those piqp stages, and
-the next :func:`descend` finishes the level and goes on.
+solver whether the level first needs its violation settled or its QP solved by piqp.
+:func:`violation_qp` and :func:`objective_qp` give those QPs in the free coordinates,
+:func:`take_violation_point` and :func:`take_objective_point` move to their solutions, and the
+next :func:`descend` finishes the level and goes on.
 
 The problem is stacked in a few arrays: all objectives (A, b), all inequalities (C, d), hard
 rows first, and a layout row per level with its row ranges (see ``A_START`` ... ``KIND``).
@@ -28,11 +29,11 @@ The state lives in arrays the caller allocates once per solve:
 - ``bounds`` (rows of C,): the bound a kept row may reach.
 - ``rows`` (rows of C,) int8: ``OPEN`` (not yet kept), ``KEPT`` or ``DROPPED`` (a violated
   row, an equality now).
-- ``state`` int64: the entries ``LEVEL`` ... ``RANK``.
+- ``state`` int64: the entries ``LEVEL`` ... ``STARTED``; a zero state with ``HARD_ROWS``
+  set starts a solve.
 - ``step`` (n_x, n_x): the failed step's Vᵀ (r, r), whose rows \rho..r-1 span null(M).
 
-Products go through BLAS (numba's ``@``) and the SVD through LAPACK's dgesdd (numba's
-``np.linalg.svd``), both scipy's, as the solver called them before it was compiled.
+The linear algebra is in :mod:`hqp_env.hqp.dense` (LAPACK's SVD, loops for the products).
 """
 
 from __future__ import annotations
@@ -42,6 +43,17 @@ import math
 import numba
 import numpy as np
 
+from hqp_env.hqp.dense import (
+    RANK_TOL,
+    combination,
+    dot,
+    product,
+    rank,
+    svd,
+    times,
+    times_transposed,
+)
+
 __all__ = [
     "DONE",
     "FEASIBILITY_TOL",
@@ -49,14 +61,17 @@ __all__ = [
     "SETTLE",
     "SOLVE_QP",
     "descend",
-    "move",
-    "narrow_to_null_space",
+    "objective_qp",
+    "take_objective_point",
+    "take_violation_point",
+    "violation_qp",
 ]
 
 #: An inequality row with C x - d <= this holds.
 FEASIBILITY_TOL = 1e-9
-#: Singular values below this fraction of a level's Frobenius norm are zero (rank decisions).
-RANK_TOL = 1e-10
+#: Least slack [units of d] a level gets on every bound kept from above: a set narrower than
+#: piqp's tolerance stalls it.
+KEEP_SLACK = 1e-8
 
 # Columns of a layout row: the level's rows [A_START, A_STOP) of A, [C_START, C_STOP) of C.
 A_START, A_STOP, C_START, C_STOP, KIND = 0, 1, 2, 3, 4
@@ -79,7 +94,11 @@ FEASIBLE = 4
 AT_ORIGIN = 5
 #: ρ, the rank of the last step's M (the first ρ rows of ``step`` span its row space).
 RANK = 6
-STATE_SIZE = 7
+#: the number of hard rows (the first rows of C), set by the caller.
+HARD_ROWS = 7
+#: 0 until :func:`descend` has set the state up (x = 0, N = I, the hard rows kept).
+STARTED = 8
+STATE_SIZE = 9
 
 FRESH, SETTLED, STEPPED = 0, 1, 2
 OPEN, KEPT, DROPPED = 0, 1, 2
@@ -102,7 +121,7 @@ def descend(A, b, C, d, layout, x, basis, bounds, rows, state, step):
         basis: Nᵀ in its first r rows, updated.
         bounds: the kept rows' bounds, updated.
         rows: each row's ``OPEN``, ``KEPT`` or ``DROPPED``, updated.
-        state: the entries ``LEVEL`` ... ``RANK``, updated.
+        state: the entries ``LEVEL`` ... ``STARTED``, updated.
         step: receives each step's Vᵀ (r, r).
 
     Returns:
@@ -114,6 +133,8 @@ def descend(A, b, C, d, layout, x, basis, bounds, rows, state, step):
     Raises:
         numpy.linalg.LinAlgError: if LAPACK's SVD does not converge.
     """
+    if not state[STARTED]:
+        _start(d, x, bounds, rows, state)
     for k in range(state[LEVEL], layout.shape[0]):
         state[LEVEL] = k
         kind, c0, c1 = layout[k, KIND], layout[k, C_START], layout[k, C_STOP]
@@ -136,6 +157,25 @@ def descend(A, b, C, d, layout, x, basis, bounds, rows, state, step):
 
 
 @numba.njit(cache=True)
+def _start(d, x, bounds, rows, state):
+    """The state before the first level: x = 0, N = I, only the hard rows kept.
+
+    The hard rows G x <= h may be reached up to ``FEASIBILITY_TOL``; x = 0 is feasible when
+    every h_i >= -``FEASIBILITY_TOL``.
+    """
+    x[:] = 0.0
+    rows[:] = OPEN
+    feasible = 1
+    for i in range(state[HARD_ROWS]):
+        rows[i] = KEPT
+        bounds[i] = d[i] + FEASIBILITY_TOL
+        if d[i] < -FEASIBILITY_TOL:
+            feasible = 0
+    state[LEVEL], state[PHASE], state[FREE], state[IDENTITY] = 0, FRESH, x.shape[0], 1
+    state[FEASIBLE], state[AT_ORIGIN], state[STARTED] = feasible, 1, 1
+
+
+@numba.njit(cache=True)
 def _piqp_stage(C, d, kind, c0, c1, x, rows, state):
     """What a level whose closed-form step failed needs from piqp.
 
@@ -151,7 +191,7 @@ def _piqp_stage(C, d, kind, c0, c1, x, rows, state):
 def _open_rows_hold(C, d, c0, c1, x, rows):
     """Whether the open rows c0..c1-1 satisfy C_i x <= d_i + ``FEASIBILITY_TOL`` at x."""
     for i in range(c0, c1):
-        if rows[i] == OPEN and C[i] @ x > d[i] + FEASIBILITY_TOL:
+        if rows[i] == OPEN and dot(C[i], x) > d[i] + FEASIBILITY_TOL:
             return False
     return True
 
@@ -163,36 +203,26 @@ def _closed_form_step(A, b, C, d, level, x, basis, bounds, rows, state, step):
     Leaves the step's Vᵀ in ``step`` and ρ in state[RANK] either way; on success moves x,
     narrows N and returns True.
     """
-    n, r = x.shape[0], state[FREE]
-    identity = state[IDENTITY] == 1
-    N = basis[:r].T
-    if level[KIND] & MINIMUM_NORM:  # A = I, b = 0: M = N, c = -x
-        M = np.eye(n) if identity else np.ascontiguousarray(N)
-        c = -x
-        scale = math.sqrt(n)
-    else:
-        Ak, bk = A[level[A_START] : level[A_STOP]], b[level[A_START] : level[A_STOP]]
-        M = Ak if identity else Ak @ N
-        c = bk.copy() if state[AT_ORIGIN] else bk - Ak @ x
-        scale = np.linalg.norm(Ak)  # BLAS's dnrm2 scales as it sums: no overflow at 1e200
-    U, s, Vt = _svd(M)
-    rank = _rank(s, scale)
-    z = ((c @ U)[:rank] / s[:rank]) @ Vt[:rank]
-    moved = x + (z if identity else N @ z)
+    r = state[FREE]
+    M, c, scale = _free_objective(A, b, level, x, basis, state)
+    U, s, Vt = svd(M)
+    rho = rank(s, scale)
+    z = combination(times(U.T[:rho], c) / s[:rho], Vt[:rho])
+    moved = x + (z if state[IDENTITY] else combination(z, basis[:r]))
     step[:r, :r] = Vt
-    state[RANK] = rank
+    state[RANK] = rho
     if not _admits(C, d, level[C_START], level[C_STOP], moved, bounds, rows):
         return False
     x[:] = moved
     state[FEASIBLE], state[AT_ORIGIN] = 1, 0
-    _narrow(basis, state, Vt[rank:])
+    _narrow(basis, state, Vt[rho:])
     return True
 
 
 @numba.njit(cache=True)
 def _admits(C, d, c0, c1, x, bounds, rows):
     """Whether x meets every kept bound and the open rows c0..c1-1 to the tolerance."""
-    Cx = C @ x
+    Cx = times(C, x)
     for i in range(Cx.shape[0]):
         if rows[i] == KEPT and Cx[i] > bounds[i]:
             return False
@@ -203,44 +233,122 @@ def _admits(C, d, c0, c1, x, bounds, rows):
 
 
 @numba.njit(cache=True)
-def _svd(M):
-    """Full SVD M = U diag(s) Vᵀ by LAPACK's dgesdd; (I, [], I) for a matrix without entries."""
-    m, r = M.shape
-    if m == 0 or r == 0:
-        return np.eye(m).T, np.zeros(0), np.eye(r)
-    U, s, Vt = np.linalg.svd(M)
-    return U, s, np.ascontiguousarray(Vt)  # its rows are sliced: C order keeps them contiguous
-
-
-@numba.njit(cache=True)
-def _rank(s, scale):
-    """How many singular values s exceed ``RANK_TOL * scale``."""
-    tol = RANK_TOL * scale
-    count = 0
-    for value in s:
-        if value > tol:
-            count += 1
-    return count
-
-
-@numba.njit(cache=True)
 def _narrow(basis, state, kernel):
     """Keep only the free directions N Kᵀ, K = ``kernel`` (r', r) with orthonormal rows."""
     r, kept = state[FREE], kernel.shape[0]
     if kept:
-        basis[:kept] = kernel if state[IDENTITY] else kernel @ basis[:r]
+        basis[:kept] = kernel if state[IDENTITY] else product(kernel, basis[:r])
     state[FREE], state[IDENTITY] = kept, 0
 
 
 @numba.njit(cache=True)
-def move(C, d, x, basis, bounds, rows, state, z):
+def _free_objective(A, b, level, x, basis, state):
+    """A level's objective in the free coordinates and the scale of its rank decisions.
+
+    (M, c, ||A_k||_F) = (A_k N, b_k - A_k x, ||A_k||_F); (N, -x, ||I||_F) for the minimum norm.
+    """
+    n, r = x.shape[0], state[FREE]
+    identity = state[IDENTITY] == 1
+    if level[KIND] & MINIMUM_NORM:  # A = I, b = 0
+        M = np.eye(n) if identity else np.ascontiguousarray(basis[:r].T)
+        return M, -x, math.sqrt(n)
+    Ak, bk = A[level[A_START] : level[A_STOP]], b[level[A_START] : level[A_STOP]]
+    M = Ak.copy() if identity else times_transposed(Ak, basis[:r])
+    c = bk.copy() if state[AT_ORIGIN] else bk - times(Ak, x)
+    return M, c, np.linalg.norm(Ak)  # BLAS's dnrm2 scales as it sums: no overflow at 1e200
+
+
+@numba.njit(cache=True)
+def _free_rows(C, basis, state, selected):
+    """Rows ``selected`` of C in the free coordinates: C_i N."""
+    r = state[FREE]
+    out = np.empty((selected.shape[0], r))
+    for row, i in enumerate(selected):
+        out[row] = C[i] if state[IDENTITY] else times(basis[:r], C[i])
+    return out
+
+
+@numba.njit(cache=True)
+def _kept_slacks(C, d, x, state, selected):
+    """Slacks d_i - C_i x of rows ``selected``, at least ``KEEP_SLACK`` once x is feasible.
+
+    Rows active at x would otherwise leave piqp sets narrower than its tolerance, where its
+    multipliers blow up and it does not converge. So each level may exceed a bound by at most
+    ``KEEP_SLACK`` more than the level above: K levels keep every bound to (K + 1) KEEP_SLACK.
+    """
+    out = np.empty(selected.shape[0])
+    for row, i in enumerate(selected):
+        slack = d[i] - dot(C[i], x)
+        out[row] = max(slack, KEEP_SLACK) if state[FEASIBLE] else slack
+    return out
+
+
+@numba.njit(cache=True)
+def _rows_in(rows, start, stop, value):
+    """Indices i in [start, stop) with rows[i] == value."""
+    count = 0
+    for i in range(start, stop):
+        count += rows[i] == value
+    out = np.empty(count, dtype=np.int64)
+    count = 0
+    for i in range(start, stop):
+        if rows[i] == value:
+            out[count] = i
+            count += 1
+    return out
+
+
+@numba.njit(cache=True)
+def objective_qp(A, b, C, d, layout, x, basis, rows, state):
+    """The QP of level state[LEVEL]'s objective, for piqp: min ½zᵀPz + qᵀz s.t. G z <= h.
+
+    P = MᵀM and q = -Mᵀc (M, c: the objective in the free coordinates); G, h the level's open
+    rows (which hold at x) and then the kept rows, in the free coordinates (see
+    ``_kept_slacks``). Returns (P, q, G, h).
+    """
+    level = layout[state[LEVEL]]
+    M, c, _ = _free_objective(A, b, level, x, basis, state)
+    Mt = np.ascontiguousarray(M.T)
+    own = _rows_in(rows, level[C_START], level[C_STOP], OPEN)
+    selected = np.concatenate((own, _rows_in(rows, 0, rows.shape[0], KEPT)))
+    G = _free_rows(C, basis, state, selected)
+    return times_transposed(Mt, Mt), -times(Mt, c), G, _kept_slacks(C, d, x, state, selected)
+
+
+@numba.njit(cache=True)
+def violation_qp(C, d, layout, x, basis, rows, state):
+    """The QP of level state[LEVEL]'s least-squares violation over (z, w), for piqp.
+
+    min ||w||² s.t. C_k (x + N z) - w <= d_k and the kept rows (see ``_kept_slacks``), i.e.
+    P = diag(0, I), q = 0, G = [[C_k N, -I], [C_S N, 0]], h = (d_k - C_k x, slacks). Returns
+    (P, q, G, h).
+    """
+    level = layout[state[LEVEL]]
+    own = np.arange(level[C_START], level[C_STOP])
+    kept = _rows_in(rows, 0, rows.shape[0], KEPT)
+    r, m = state[FREE], own.shape[0]
+    P = np.zeros((r + m, r + m))
+    G = np.zeros((m + kept.shape[0], r + m))
+    h = np.empty(m + kept.shape[0])
+    G[:m, :r] = _free_rows(C, basis, state, own)
+    G[m:, :r] = _free_rows(C, basis, state, kept)
+    for i in range(m):
+        P[r + i, r + i] = 1.0
+        G[i, r + i] = -1.0
+        h[i] = d[own[i]] - dot(C[own[i]], x)
+    h[m:] = _kept_slacks(C, d, x, state, kept)
+    return P, np.zeros(r + m), G, h
+
+
+@numba.njit(cache=True)
+def _move(C, d, x, basis, bounds, rows, state, z):
     """Move to a point x + N z solved by piqp, which meets the kept rows to its tolerance.
 
     Each kept row's bound becomes max(d_i, C_i x) + ``FEASIBILITY_TOL``: a later closed-form
     step is taken when it exceeds no bound by more than the piqp point does (its round-off).
     """
-    x += z if state[IDENTITY] else basis[: state[FREE]].T @ z
-    Cx = C @ x
+    x += z if state[IDENTITY] else combination(z, basis[: state[FREE]])
+    Cx = times(C, x)
     for i in range(Cx.shape[0]):
         if rows[i] == KEPT:
             bounds[i] = max(d[i], Cx[i]) + FEASIBILITY_TOL
@@ -248,13 +356,39 @@ def move(C, d, x, basis, bounds, rows, state, z):
 
 
 @numba.njit(cache=True)
-def narrow_to_null_space(M, scale, basis, state):
-    """Keep only the free directions along which M (·, r) is zero: N ← N null(M).
+def take_objective_point(C, d, x, basis, bounds, rows, state, z):
+    """Move to the optimum x + N z of :func:`objective_qp`.
 
-    Singular values of M below ``RANK_TOL * scale`` count as zero.
+    The next :func:`descend` narrows N by the level's null(M) and keeps its rows.
+    """
+    _move(C, d, x, basis, bounds, rows, state, z)
+    state[PHASE] = STEPPED
+
+
+@numba.njit(cache=True)
+def take_violation_point(C, d, layout, x, basis, bounds, rows, state, zw):
+    """Move to the least-violation point of :func:`violation_qp` (its z = zw[:r]).
+
+    Every minimiser has C_i x = d_i + w*_i on a violated row, so those rows become equalities:
+    N shrinks to their null space (singular values below ``RANK_TOL`` ||C_k||_F count as zero)
+    and they are ``DROPPED`` from the level's inequalities. Returns w*, with excesses within
+    ``FEASIBILITY_TOL`` taken as 0.
 
     Raises:
         numpy.linalg.LinAlgError: if LAPACK's SVD does not converge.
     """
-    _, s, Vt = _svd(M)
-    _narrow(basis, state, Vt[_rank(s, scale) :])
+    level = layout[state[LEVEL]]
+    c0, c1 = level[C_START], level[C_STOP]
+    _move(C, d, x, basis, bounds, rows, state, zw[: state[FREE]])
+    w = times(C[c0:c1], x) - d[c0:c1]
+    for i in range(w.shape[0]):
+        if w[i] > FEASIBILITY_TOL:
+            rows[c0 + i] = DROPPED
+        else:
+            w[i] = 0.0
+    violated = _rows_in(rows, c0, c1, DROPPED)
+    if violated.shape[0]:
+        _, s, Vt = svd(_free_rows(C, basis, state, violated))
+        _narrow(basis, state, Vt[rank(s, np.linalg.norm(C[c0:c1])) :])
+    state[PHASE] = SETTLED
+    return w

@@ -31,46 +31,16 @@ through the levels until one needs piqp, which is solved here, and the next call
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
 from hqp_env.hqp import descent as kernel
-from hqp_env.hqp.descent import FEASIBILITY_TOL
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
 from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
 
 __all__ = ["HQPSolver", "solve_hqp"]
-
-#: Least slack [units of d] a level gets on every bound kept from above: a set narrower than
-#: piqp's tolerance stalls it.
-KEEP_SLACK = 1e-8
-
-
-class _HardRows(NamedTuple):
-    """The hard constraints as every solve starts from them (see :meth:`HQPSolver._hard_rows`).
-
-    Attributes:
-        C, d: G and h, or no rows (shapes (0, n_x) and (0,)) without hard constraints.
-        upper: d + ``FEASIBILITY_TOL``, the bounds a closed-form step may reach.
-        feasible: whether x = 0 satisfies G x <= h (to ``FEASIBILITY_TOL``).
-    """
-
-    C: np.ndarray
-    d: np.ndarray
-    upper: np.ndarray
-    feasible: bool
-
-    @classmethod
-    def of(cls, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
-        C = np.zeros((0, n_x)) if G is None else G
-        d = np.zeros(0) if h is None else h
-        upper = d + FEASIBILITY_TOL
-        upper.setflags(write=False)  # shared by the solves of a cached _HardRows
-        return cls(C, d, upper, h is None or float(h.min(initial=0.0)) >= -FEASIBILITY_TOL)
 
 
 class _Descent:
@@ -81,10 +51,13 @@ class _Descent:
     inequalities; ``layout`` gives each level's row ranges, the final minimum-norm stage last.
     """
 
-    def __init__(self, levels: Sequence[Level], hard: _HardRows, n_x: int) -> None:
+    def __init__(
+        self, levels: Sequence[Level], G: np.ndarray | None, h: np.ndarray | None, n_x: int
+    ) -> None:
         layout: list[int] = []
-        objectives, inequalities, bounds = [], [hard.C], [hard.d]
-        a_rows, c_rows = 0, hard.C.shape[0]
+        objectives: list[tuple[np.ndarray, np.ndarray]] = []
+        inequalities, bounds = ([], []) if G is None else ([G], [h])
+        a_rows, c_rows = 0, 0 if G is None else G.shape[0]
         for level in levels:
             a_start, c_start = a_rows, c_rows
             kind = 0
@@ -104,19 +77,14 @@ class _Descent:
         self.b = _stacked([b for _, b in objectives], (0,))
         self.C = _stacked(inequalities, (0, n_x))
         self.d = _stacked(bounds, (0,))
-        self.x = np.zeros(n_x)
+        self.x = np.empty(n_x)
         self.basis = np.empty((n_x, n_x))
         self.step = np.empty((n_x, n_x))
-        hard_count = hard.C.shape[0]
         self.bounds = np.empty(c_rows)
-        self.bounds[:hard_count] = hard.upper
-        self.rows = np.zeros(c_rows, dtype=np.int8)
-        self.rows[:hard_count] = kernel.KEPT
+        self.rows = np.empty(c_rows, dtype=np.int8)
+        # STARTED = 0: the first descent sets the state up
         self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)
-        self.state[kernel.FREE] = n_x
-        self.state[kernel.IDENTITY] = 1
-        self.state[kernel.FEASIBLE] = hard.feasible
-        self.state[kernel.AT_ORIGIN] = 1
+        self.state[kernel.HARD_ROWS] = 0 if G is None else G.shape[0]
 
     @property
     def level(self) -> int:
@@ -130,47 +98,29 @@ class _Descent:
             self.x, self.basis, self.bounds, self.rows, self.state, self.step,
         )  # fmt: skip
 
-    def move(self, z: np.ndarray) -> None:
-        """Move to x + N z, a point solved by piqp; see :func:`kernel.move`."""
-        kernel.move(self.C, self.d, self.x, self.basis, self.bounds, self.rows, self.state, z)
+    def objective_qp(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The current level's QP (P, q, G, h); see :func:`kernel.objective_qp`."""
+        return kernel.objective_qp(
+            self.A, self.b, self.C, self.d, self.layout, self.x, self.basis, self.rows, self.state
+        )
 
-    def narrow_to_null_space(self, C: np.ndarray, scale: float) -> None:
-        """Keep only the free directions along which C x does not change."""
-        kernel.narrow_to_null_space(self.project(C), scale, self.basis, self.state)
+    def take_objective_point(self, z: np.ndarray) -> None:
+        """Move to the solution of :meth:`objective_qp`."""
+        kernel.take_objective_point(
+            self.C, self.d, self.x, self.basis, self.bounds, self.rows, self.state, z
+        )
 
-    def project(self, matrix: np.ndarray) -> np.ndarray:
-        """The matrix in the free coordinates z: matrix N."""
-        if self.state[kernel.IDENTITY]:
-            return matrix
-        return matrix @ self.basis[: self.state[kernel.FREE]].T
+    def violation_qp(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The current level's least-violation QP (P, q, G, h); see :func:`kernel.violation_qp`."""
+        return kernel.violation_qp(
+            self.C, self.d, self.layout, self.x, self.basis, self.rows, self.state
+        )
 
-    def inequalities(self, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """Level k's rows C_k, d_k (all of them, open or not)."""
-        start, stop = self.layout[k, kernel.C_START], self.layout[k, kernel.C_STOP]
-        return self.C[start:stop], self.d[start:stop]
-
-    def restricted(self, k: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Inequalities in the free coordinates z, (C N, d - C x), for a QP in z.
-
-        The kept rows, preceded by level k's open rows if k is given (they must hold at x).
-        Once x is feasible, every slack is raised to at least ``KEEP_SLACK``: rows active at
-        x would otherwise leave piqp sets narrower than its tolerance, where its multipliers
-        blow up and it does not converge. So each level may exceed a bound by at most
-        ``KEEP_SLACK`` more than the level above: K levels keep every bound to
-        (K + 1) * KEEP_SLACK.
-        """
-        kept = self.rows == kernel.KEPT
-        if k is not None:
-            start = self.layout[k, kernel.C_START]
-            own = np.flatnonzero(self.rows[start : self.layout[k, kernel.C_STOP]] == kernel.OPEN)
-            selected = np.concatenate((own + start, np.flatnonzero(kept)))
-            C_all, d_all = self.C[selected], self.d[selected]
-        else:
-            C_all, d_all = self.C[kept], self.d[kept]
-        C, slack = self.project(C_all), d_all - C_all @ self.x
-        if not self.state[kernel.FEASIBLE]:
-            return C, slack
-        return C, np.maximum(slack, KEEP_SLACK)
+    def take_violation_point(self, zw: np.ndarray) -> np.ndarray:
+        """Move to the solution of :meth:`violation_qp`; return the level's violation w*."""
+        return kernel.take_violation_point(
+            self.C, self.d, self.layout, self.x, self.basis, self.bounds, self.rows, self.state, zw
+        )
 
 
 def _stacked(parts: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
@@ -197,7 +147,6 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
-        self._hard: _HardRows | None = None
 
     def solve(
         self,
@@ -220,7 +169,7 @@ class HQPSolver:
             checked, G, h, n_x = validated_problem(levels, G, h)
         else:
             checked, n_x = list(levels), _variable_count(levels, G)
-        descent = _Descent(checked, self._hard_rows(n_x, G, h), n_x)
+        descent = _Descent(checked, G, h, n_x)
         settled: dict[int, np.ndarray] = {}
         iterations = [0] * (len(checked) + 1)  # the minimum-norm stage's last
         try:
@@ -228,9 +177,9 @@ class HQPSolver:
             while action != kernel.DONE:
                 k = descent.level
                 if action == kernel.SETTLE:
-                    settled[k], spent = self._settle_violation(descent, k)
+                    settled[k], spent = self._settle_violation(descent)
                 else:
-                    spent = self._solve_objective(descent, checked, k, n_x)
+                    spent = self._solve_objective(descent)
                 iterations[k] += spent
                 action = descent.descend()
         except (QPSolveError, np.linalg.LinAlgError) as failure:
@@ -248,67 +197,26 @@ class HQPSolver:
         trace = SolveTrace(tuple(checked), violations, tuple(iterations[:-1]), G, h)
         return HQPResult(descent.x, HQPStatus.SOLVED, iterations[-1], trace=trace)
 
-    def _hard_rows(self, n_x: int, G: np.ndarray | None, h: np.ndarray | None) -> _HardRows:
-        """The solve's starting rows; their bounds kept from the last solve while h is equal.
+    def _solve_objective(self, descent: _Descent) -> int:
+        """Minimise the current level's objective by piqp under its open and the kept rows.
 
-        A controller passes the same constant wheel limits at every step: the bounds
-        h + tolerance and the feasibility of x = 0 depend on h alone, so they are computed
-        again only when h's values differ from those of the last solve (compared with a
-        private copy, so that no change of the caller's array can leave them stale).
+        Its closed-form step broke an inequality. Moves to the optimum (the next descent
+        narrows N by the step's null space and keeps the level's rows); returns the piqp
+        iterations.
         """
-        kept = self._hard
-        if kept is None or h is None or kept.d.shape != h.shape or not (kept.d == h).all():
-            kept = _HardRows.of(n_x, G, None if h is None else h.copy())
-            if h is not None:
-                self._hard = kept
-        return _HardRows(
-            kept.C if G is None else G, kept.d if h is None else h, kept.upper, kept.feasible
-        )
-
-    def _solve_objective(self, descent: _Descent, levels: Sequence[Level], k: int, n_x: int) -> int:
-        """Minimise level k's objective by piqp under its open rows and the kept rows.
-
-        The level's closed-form step broke an inequality. Moves to the optimum (the next
-        descent narrows N by the step's null space and keeps the level's rows); returns the
-        piqp iterations.
-        """
-        A, b = (levels[k].A, levels[k].b) if k < len(levels) else _minimum_norm_objective(n_x)
-        M = descent.project(A)
-        c = b if descent.state[kernel.AT_ORIGIN] else b - A @ descent.x
-        C_rows, d_rows = descent.restricted(k)
-        solution = self.backend.solve(M.T @ M, -(M.T @ c), C_rows, d_rows)
-        descent.move(solution.x)
-        descent.state[kernel.PHASE] = kernel.STEPPED
+        solution = self.backend.solve(*descent.objective_qp())
+        descent.take_objective_point(solution.x)
         return solution.iterations
 
-    def _settle_violation(self, descent: _Descent, k: int) -> tuple[np.ndarray, int]:
-        """Move to a point of least violation of level k's rows; fix the violated ones.
+    def _settle_violation(self, descent: _Descent) -> tuple[np.ndarray, int]:
+        """Move to a point of least violation of the current level's rows; fix the violated.
 
         Solves min ||w||² over (z, w) s.t. C_k (x̄ + N z) - w <= d_k and the kept rows; the
         violated rows become equalities (N shrinks to their null space) and are dropped from
         the level's inequalities. Returns w* and the piqp iterations.
         """
-        C, d = descent.inequalities(k)
-        C_own, d_own = descent.project(C), d - C @ descent.x
-        C_kept, d_kept = descent.restricted()
-        r, m = C_own.shape[1], C_own.shape[0]
-        P = np.zeros((r + m, r + m))
-        P[r:, r:] = np.eye(m)
-        # G = [[C_own, -I], [C_kept, 0]], assembled in place (np.block costs several times more)
-        G = np.zeros((m + C_kept.shape[0], r + m))
-        G[:m, :r] = C_own
-        G[:m, r:] = -np.eye(m)
-        G[m:, :r] = C_kept
-        solution = self.backend.solve(P, np.zeros(r + m), G, np.concatenate((d_own, d_kept)))
-        descent.move(solution.x[:r])
-        w = _violation(C @ descent.x - d)
-        violated = w > 0.0
-        if np.count_nonzero(violated):
-            descent.narrow_to_null_space(C[violated], float(np.linalg.norm(C)))
-            start = descent.layout[k, kernel.C_START]
-            descent.rows[start + np.flatnonzero(violated)] = kernel.DROPPED
-        descent.state[kernel.PHASE] = kernel.SETTLED
-        return w, solution.iterations
+        solution = self.backend.solve(*descent.violation_qp())
+        return descent.take_violation_point(solution.x), solution.iterations
 
 
 #: The violation w* of a level without inequalities (shared: it has no entry to change).
@@ -316,25 +224,11 @@ _NO_ROWS = np.zeros(0)
 _NO_ROWS.setflags(write=False)
 
 
-@functools.lru_cache(maxsize=8)  # a few sizes recur; an n_x² identity each
-def _minimum_norm_objective(n_x: int) -> tuple[np.ndarray, np.ndarray]:
-    """(I, 0) of the final stage's min ||x||², built once per size (read only)."""
-    identity, zero = np.eye(n_x), np.zeros(n_x)
-    identity.setflags(write=False)
-    zero.setflags(write=False)
-    return identity, zero
-
-
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
     if G is not None:
         return G.shape[1]
     level = levels[0]
     return (level.A if level.A is not None else level.C).shape[1]
-
-
-def _violation(excess: np.ndarray) -> np.ndarray:
-    """Elementwise max(excess, 0), with excesses within the feasibility tolerance set to 0."""
-    return np.where(excess > FEASIBILITY_TOL, excess, 0.0)
 
 
 def solve_hqp(
