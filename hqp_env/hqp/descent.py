@@ -20,9 +20,10 @@ solver whether the level first needs its violation settled or its QP solved by p
 :func:`take_violation_point` and :func:`take_objective_point` move to their solutions, and the
 next :func:`descend` finishes the level and goes on.
 
-The problem is stacked in a few arrays: all objectives (A, b), all inequalities (C, d), hard
-rows first, and a layout row per level with its row ranges (see ``A_START`` ... ``KIND``).
-The state lives in arrays the caller allocates once per solve:
+The problem is stacked: all objectives (A, b), all inequalities (C, d), hard rows first, and a
+layout row per level with its row ranges (see ``A_START`` ... ``KIND``). One float array
+``data`` holds the state's arrays and then the problem's (see :func:`views`), so that each call
+takes four arrays (numba's dispatch costs per argument):
 
 - ``x`` (n_x,): the point \bar x.
 - ``basis`` (n_x, n_x): rows 0..r-1 hold Nᵀ (unused while N = I, see ``IDENTITY``).
@@ -60,10 +61,12 @@ __all__ = [
     "RANK_TOL",
     "SETTLE",
     "SOLVE_QP",
+    "data_size",
     "descend",
     "objective_qp",
     "take_objective_point",
     "take_violation_point",
+    "views",
     "violation_qp",
 ]
 
@@ -96,9 +99,11 @@ AT_ORIGIN = 5
 RANK = 6
 #: the number of hard rows (the first rows of C), set by the caller.
 HARD_ROWS = 7
+#: n_x, set by the caller.
+VARIABLES = 8
 #: 0 until :func:`descend` has set the state up (x = 0, N = I, the hard rows kept).
-STARTED = 8
-STATE_SIZE = 9
+STARTED = 9
+STATE_SIZE = 10
 
 FRESH, SETTLED, STEPPED = 0, 1, 2
 OPEN, KEPT, DROPPED = 0, 1, 2
@@ -107,22 +112,44 @@ OPEN, KEPT, DROPPED = 0, 1, 2
 DONE, SETTLE, SOLVE_QP = 0, 1, 2
 
 
+def data_size(n_x, objective_rows, inequality_rows):
+    """The length of the ``data`` array of a problem of these sizes (see :func:`views`)."""
+    n, a, c = n_x, objective_rows, inequality_rows
+    return n + 2 * n * n + c + a * n + a + c * n + c
+
+
 @numba.njit(cache=True)
-def descend(A, b, C, d, layout, x, basis, bounds, rows, state, step):
+def views(data, layout, state):
+    """The arrays in ``data``: x, basis, step, bounds (the state), then A, b, C, d (the problem).
+
+    Sizes: n_x = state[VARIABLES], the objective and inequality rows the layout's last
+    (A_STOP, C_STOP).
+    """
+    n, a, c = state[VARIABLES], layout[-1, A_STOP], layout[-1, C_STOP]
+    sizes = (n, n * n, n * n, c, a * n, a, c * n, c)
+    ends = np.cumsum(np.array(sizes))
+    x = data[: ends[0]]
+    basis = data[ends[0] : ends[1]].reshape((n, n))
+    step = data[ends[1] : ends[2]].reshape((n, n))
+    bounds = data[ends[2] : ends[3]]
+    A = data[ends[3] : ends[4]].reshape((a, n))
+    b = data[ends[4] : ends[5]]
+    C = data[ends[5] : ends[6]].reshape((c, n))
+    d = data[ends[6] : ends[7]]
+    return x, basis, step, bounds, A, b, C, d
+
+
+@numba.njit(cache=True)
+def descend(data, layout, rows, state):
     """Solve levels state[LEVEL], ... in closed form; stop at the first that needs piqp.
 
     Args:
-        A: every level's objective matrix, stacked (rows, n_x).
-        b: their targets, stacked.
-        C: every inequality row, stacked (rows, n_x): the hard rows first.
-        d: their bounds.
+        data: the state and the stacked problem (see :func:`views`): x, N, the step, the
+            bounds (updated); A, b (every level's objective rows, stacked), C, d (every
+            inequality row, stacked, the hard rows first).
         layout: int64 (levels, 5), per level its row ranges and ``KIND``.
-        x: the point, updated.
-        basis: Nᵀ in its first r rows, updated.
-        bounds: the kept rows' bounds, updated.
         rows: each row's ``OPEN``, ``KEPT`` or ``DROPPED``, updated.
         state: the entries ``LEVEL`` ... ``STARTED``, updated.
-        step: receives each step's Vᵀ (r, r).
 
     Returns:
         ``DONE`` after the last level; else ``SETTLE`` when level state[LEVEL]'s open rows do
@@ -133,6 +160,7 @@ def descend(A, b, C, d, layout, x, basis, bounds, rows, state, step):
     Raises:
         numpy.linalg.LinAlgError: if LAPACK's SVD does not converge.
     """
+    x, basis, step, bounds, A, b, C, d = views(data, layout, state)
     if not state[STARTED]:
         _start(d, x, bounds, rows, state)
     for k in range(state[LEVEL], layout.shape[0]):
@@ -299,13 +327,14 @@ def _rows_in(rows, start, stop, value):
 
 
 @numba.njit(cache=True)
-def objective_qp(A, b, C, d, layout, x, basis, rows, state):
+def objective_qp(data, layout, rows, state):
     """The QP of level state[LEVEL]'s objective, for piqp: min ½zᵀPz + qᵀz s.t. G z <= h.
 
     P = MᵀM and q = -Mᵀc (M, c: the objective in the free coordinates); G, h the level's open
     rows (which hold at x) and then the kept rows, in the free coordinates (see
     ``_kept_slacks``). Returns (P, q, G, h).
     """
+    x, basis, _, _, A, b, C, d = views(data, layout, state)
     level = layout[state[LEVEL]]
     M, c, _ = _free_objective(A, b, level, x, basis, state)
     Mt = np.ascontiguousarray(M.T)
@@ -316,13 +345,14 @@ def objective_qp(A, b, C, d, layout, x, basis, rows, state):
 
 
 @numba.njit(cache=True)
-def violation_qp(C, d, layout, x, basis, rows, state):
+def violation_qp(data, layout, rows, state):
     """The QP of level state[LEVEL]'s least-squares violation over (z, w), for piqp.
 
     min ||w||² s.t. C_k (x + N z) - w <= d_k and the kept rows (see ``_kept_slacks``), i.e.
     P = diag(0, I), q = 0, G = [[C_k N, -I], [C_S N, 0]], h = (d_k - C_k x, slacks). Returns
     (P, q, G, h).
     """
+    x, basis, _, _, _, _, C, d = views(data, layout, state)
     level = layout[state[LEVEL]]
     own = np.arange(level[C_START], level[C_STOP])
     kept = _rows_in(rows, 0, rows.shape[0], KEPT)
@@ -356,17 +386,18 @@ def _move(C, d, x, basis, bounds, rows, state, z):
 
 
 @numba.njit(cache=True)
-def take_objective_point(C, d, x, basis, bounds, rows, state, z):
+def take_objective_point(data, layout, rows, state, z):
     """Move to the optimum x + N z of :func:`objective_qp`.
 
     The next :func:`descend` narrows N by the level's null(M) and keeps its rows.
     """
+    x, basis, _, bounds, _, _, C, d = views(data, layout, state)
     _move(C, d, x, basis, bounds, rows, state, z)
     state[PHASE] = STEPPED
 
 
 @numba.njit(cache=True)
-def take_violation_point(C, d, layout, x, basis, bounds, rows, state, zw):
+def take_violation_point(data, layout, rows, state, zw):
     """Move to the least-violation point of :func:`violation_qp` (its z = zw[:r]).
 
     Every minimiser has C_i x = d_i + w*_i on a violated row, so those rows become equalities:
@@ -377,6 +408,7 @@ def take_violation_point(C, d, layout, x, basis, bounds, rows, state, zw):
     Raises:
         numpy.linalg.LinAlgError: if LAPACK's SVD does not converge.
     """
+    x, basis, _, bounds, _, _, C, d = views(data, layout, state)
     level = layout[state[LEVEL]]
     c0, c1 = level[C_START], level[C_STOP]
     _move(C, d, x, basis, bounds, rows, state, zw[: state[FREE]])

@@ -46,95 +46,75 @@ __all__ = ["HQPSolver", "solve_hqp"]
 class _Descent:
     """One solve's stacked problem and the state the compiled descent updates.
 
-    The arrays are those of :func:`hqp_env.hqp.descent.descend` (see its module docstring):
-    A, b stack the levels' objectives, C, d the hard rows and then every level's
-    inequalities; ``layout`` gives each level's row ranges, the final minimum-norm stage last.
+    ``data``, ``layout``, ``rows`` and ``state`` are the arrays of
+    :mod:`hqp_env.hqp.descent`: the state and the stacked problem (the levels' objectives, the
+    hard rows and then every level's inequalities), each level's row ranges (the final
+    minimum-norm stage last), the inequality rows' status and the scalar state.
     """
 
     def __init__(
         self, levels: Sequence[Level], G: np.ndarray | None, h: np.ndarray | None, n_x: int
     ) -> None:
         layout: list[int] = []
-        objectives: list[tuple[np.ndarray, np.ndarray]] = []
-        inequalities, bounds = ([], []) if G is None else ([G], [h])
+        A_parts: list[np.ndarray] = []
+        b_parts: list[np.ndarray] = []
+        C_parts, d_parts = ([], []) if G is None else ([G.ravel()], [h])
         a_rows, c_rows = 0, 0 if G is None else G.shape[0]
         for level in levels:
             a_start, c_start = a_rows, c_rows
             kind = 0
             if level.A is not None:
-                objectives.append((level.A, level.b))
+                A_parts.append(level.A.ravel())
+                b_parts.append(level.b)
                 a_rows += level.A.shape[0]
                 kind |= kernel.HAS_OBJECTIVE
             if level.C is not None:
-                inequalities.append(level.C)
-                bounds.append(level.d)
+                C_parts.append(level.C.ravel())
+                d_parts.append(level.d)
                 c_rows += level.C.shape[0]
                 kind |= kernel.HAS_INEQUALITIES
             layout += (a_start, a_rows, c_start, c_rows, kind)
         layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
         self.layout = np.array(layout, dtype=np.int64).reshape(-1, 5)
-        self.A = _stacked([A for A, _ in objectives], (0, n_x))
-        self.b = _stacked([b for _, b in objectives], (0,))
-        self.C = _stacked(inequalities, (0, n_x))
-        self.d = _stacked(bounds, (0,))
-        self.x = np.empty(n_x)
-        self.basis = np.empty((n_x, n_x))
-        self.step = np.empty((n_x, n_x))
-        self.bounds = np.empty(c_rows)
+        self.data = np.empty(kernel.data_size(n_x, a_rows, c_rows))
+        problem = A_parts + b_parts + C_parts + d_parts
+        if problem:  # the state's arrays first, then the problem's (kernel.views)
+            size = sum(part.shape[0] for part in problem)
+            np.concatenate(problem, out=self.data[self.data.shape[0] - size :])
         self.rows = np.empty(c_rows, dtype=np.int8)
-        # STARTED = 0: the first descent sets the state up
-        self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)
+        self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)  # STARTED = 0: set up later
         self.state[kernel.HARD_ROWS] = 0 if G is None else G.shape[0]
+        self.state[kernel.VARIABLES] = n_x
 
     @property
     def level(self) -> int:
         """The level being solved (the level count + 1 once the minimum-norm stage is done)."""
         return int(self.state[kernel.LEVEL])
 
+    @property
+    def x(self) -> np.ndarray:
+        """A copy of the current point."""
+        return self.data[: self.state[kernel.VARIABLES]].copy()
+
     def descend(self) -> int:
         """Solve levels in closed form from the current one; see :func:`kernel.descend`."""
-        return kernel.descend(
-            self.A, self.b, self.C, self.d, self.layout,
-            self.x, self.basis, self.bounds, self.rows, self.state, self.step,
-        )  # fmt: skip
+        return kernel.descend(self.data, self.layout, self.rows, self.state)
 
     def objective_qp(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The current level's QP (P, q, G, h); see :func:`kernel.objective_qp`."""
-        return kernel.objective_qp(
-            self.A, self.b, self.C, self.d, self.layout, self.x, self.basis, self.rows, self.state
-        )
+        return kernel.objective_qp(self.data, self.layout, self.rows, self.state)
 
     def take_objective_point(self, z: np.ndarray) -> None:
         """Move to the solution of :meth:`objective_qp`."""
-        kernel.take_objective_point(
-            self.C, self.d, self.x, self.basis, self.bounds, self.rows, self.state, z
-        )
+        kernel.take_objective_point(self.data, self.layout, self.rows, self.state, z)
 
     def violation_qp(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The current level's least-violation QP (P, q, G, h); see :func:`kernel.violation_qp`."""
-        return kernel.violation_qp(
-            self.C, self.d, self.layout, self.x, self.basis, self.rows, self.state
-        )
+        return kernel.violation_qp(self.data, self.layout, self.rows, self.state)
 
     def take_violation_point(self, zw: np.ndarray) -> np.ndarray:
         """Move to the solution of :meth:`violation_qp`; return the level's violation w*."""
-        return kernel.take_violation_point(
-            self.C, self.d, self.layout, self.x, self.basis, self.bounds, self.rows, self.state, zw
-        )
-
-
-def _stacked(parts: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
-    """The parts stacked along rows, as one C-contiguous writable float64 array.
-
-    A single part that already is one is used as it is (most levels have one array of each).
-    """
-    if len(parts) == 1:
-        part = parts[0]
-        if part.flags.c_contiguous and part.flags.writeable and part.dtype == np.float64:
-            return part
-    if not parts:
-        return np.zeros(empty)
-    return np.concatenate(parts, dtype=np.float64)
+        return kernel.take_violation_point(self.data, self.layout, self.rows, self.state, zw)
 
 
 class HQPSolver:
