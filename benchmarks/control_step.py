@@ -10,7 +10,8 @@ minimally rigid set of 2n - 3 edges for every n), the formation is carried towar
 saturate, the navigation level needs piqp; once they do not, the step is solved in closed
 form. Prints, per configuration, median times of all steps, of closed-form steps and of steps
 that called piqp, the piqp time inside the latter (wall time of piqp's setup, update and
-solve calls) and their ratio.
+solve calls) and their ratio, and the time of the HQP solve inside both kinds of steps
+(``HQPSolver.solve``, timed by a wrapper that adds about 0.1 us).
 
 Run: ``python benchmarks/control_step.py`` (or ``make bench``). Targets on the reference
 machine: n = 4 step <= 80 us; a step <= 1.5x its own piqp time; n = 32 with the minimal edge
@@ -54,6 +55,17 @@ def measure(n: int, edges: str) -> dict[str, float]:
     goal = np.array([10.0, 0.0, 0.5])
     backend = controller.solver.backend
     closed, with_piqp, piqp_inside = [], [], []
+    solve_times: list[float] = []
+    solve = controller.solver.solve
+
+    def timed_solve(*args, **kwargs):
+        start = time.perf_counter()
+        result = solve(*args, **kwargs)
+        solve_times.append(time.perf_counter() - start)
+        return result
+
+    controller.solver.solve = timed_solve
+    solver_closed, solver_qp = [], []
     for _ in range(STEPS):
         individual, team = simulator.sense(l, sensor_range=2.0 * reach)
         piqp_before, count_before = backend.solve_seconds, backend.solve_count
@@ -62,15 +74,19 @@ def measure(n: int, edges: str) -> dict[str, float]:
         elapsed = time.perf_counter() - start
         if backend.solve_count == count_before:
             closed.append(elapsed)
+            solver_closed.append(solve_times[-1])
         else:
             with_piqp.append(elapsed)
             piqp_inside.append(backend.solve_seconds - piqp_before)
+            solver_qp.append(solve_times[-1])
         simulator.step(output.commands)
     return {
         "all": float(np.median(closed + with_piqp)),
         "closed": float(np.median(closed)) if closed else float("nan"),
         "qp": float(np.median(with_piqp)) if with_piqp else float("nan"),
         "piqp": float(np.median(piqp_inside)) if piqp_inside else float("nan"),
+        "solver_closed": float(np.median(solver_closed)) if solver_closed else float("nan"),
+        "solver_qp": float(np.median(solver_qp)) if solver_qp else float("nan"),
         "closed_share": len(closed) / STEPS,
     }
 
@@ -78,7 +94,8 @@ def measure(n: int, edges: str) -> dict[str, float]:
 def main() -> None:
     print(
         f"{'robots':>6} {'edges':>8} {'step':>8} {'closed':>8} {'share':>6} "
-        f"{'QP step':>8} {'piqp':>8} {'ratio':>6}   (median times in us)"
+        f"{'QP step':>8} {'piqp':>8} {'ratio':>6} {'HQP cf':>7} {'HQP QP':>7}"
+        "   (median times in us)"
     )
     reference = None
     for n in (4, 6, 8, 16, 32):
@@ -89,7 +106,8 @@ def main() -> None:
             print(
                 f"{n:>6} {edges:>8} {m['all'] * 1e6:>8.1f} {m['closed'] * 1e6:>8.1f} "
                 f"{m['closed_share']:>6.0%} {m['qp'] * 1e6:>8.1f} {m['piqp'] * 1e6:>8.1f} "
-                f"{m['qp'] / m['piqp']:>6.2f}"
+                f"{m['qp'] / m['piqp']:>6.2f} {m['solver_closed'] * 1e6:>7.1f} "
+                f"{m['solver_qp'] * 1e6:>7.1f}"
             )
             if n == 4 and edges == "complete":
                 reference = m["all"]
@@ -99,7 +117,8 @@ def main() -> None:
                 )
     print(
         "step: all steps; closed: steps solved in closed form (share: their fraction); "
-        "QP step: steps that called piqp; piqp: time inside piqp in those; ratio: QP step / piqp"
+        "QP step: steps that called piqp; piqp: time inside piqp in those; ratio: QP step / piqp; "
+        "HQP cf, HQP QP: the HQP solve inside closed-form and piqp steps"
     )
 
 
