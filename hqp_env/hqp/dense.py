@@ -13,6 +13,7 @@ import numpy as np
 __all__ = [
     "RANK_TOL",
     "combination",
+    "copy_block",
     "dot",
     "product",
     "rank",
@@ -87,7 +88,17 @@ def combination(v, M):
 @numba.njit(cache=True)
 def product(P, Q):
     """P Q: row i is the combination of the rows of Q with the entries of P_i."""
-    out = np.empty((P.shape[0], Q.shape[1]))
+    out = np.zeros((P.shape[0], Q.shape[1]))
     for i in range(P.shape[0]):
-        out[i] = combination(P[i], Q)
+        for k in range(P.shape[1]):
+            for j in range(Q.shape[1]):
+                out[i, j] += P[i, k] * Q[k, j]
     return out
+
+
+@numba.njit(cache=True)
+def copy_block(target, source):
+    """target[:m, :n] = source (m, n), in loops (cheaper to compile than a slice assignment)."""
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            target[i, j] = source[i, j]

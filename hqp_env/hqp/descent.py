@@ -47,6 +47,7 @@ import numpy as np
 from hqp_env.hqp.dense import (
     RANK_TOL,
     combination,
+    copy_block,
     dot,
     product,
     rank,
@@ -126,17 +127,14 @@ def views(data, layout, state):
     (A_STOP, C_STOP).
     """
     n, a, c = state[VARIABLES], layout[-1, A_STOP], layout[-1, C_STOP]
-    sizes = (n, n * n, n * n, c, a * n, a, c * n, c)
-    ends = np.cumsum(np.array(sizes))
-    x = data[: ends[0]]
-    basis = data[ends[0] : ends[1]].reshape((n, n))
-    step = data[ends[1] : ends[2]].reshape((n, n))
-    bounds = data[ends[2] : ends[3]]
-    A = data[ends[3] : ends[4]].reshape((a, n))
-    b = data[ends[4] : ends[5]]
-    C = data[ends[5] : ends[6]].reshape((c, n))
-    d = data[ends[6] : ends[7]]
-    return x, basis, step, bounds, A, b, C, d
+    x, start = data[:n], n
+    basis, start = data[start : start + n * n].reshape((n, n)), start + n * n
+    step, start = data[start : start + n * n].reshape((n, n)), start + n * n
+    bounds, start = data[start : start + c], start + c
+    A, start = data[start : start + a * n].reshape((a, n)), start + a * n
+    b, start = data[start : start + a], start + a
+    C, start = data[start : start + c * n].reshape((c, n)), start + c * n
+    return x, basis, step, bounds, A, b, C, data[start : start + c]
 
 
 @numba.njit(cache=True)
@@ -168,7 +166,9 @@ def descend(data, layout, rows, state):
         kind, c0, c1 = layout[k, KIND], layout[k, C_START], layout[k, C_STOP]
         if state[PHASE] == STEPPED:  # piqp solved the objective: narrow by the step's null(M)
             r = state[FREE]
-            _narrow(basis, state, np.ascontiguousarray(step[state[RANK] : r, :r]))
+            kernel = np.empty((r - state[RANK], r))
+            copy_block(kernel, step[state[RANK] : r])
+            _narrow(basis, state, kernel)
         elif state[FREE] and kind & (HAS_OBJECTIVE | MINIMUM_NORM):
             if not _closed_form_step(A, b, C, d, layout[k], x, basis, bounds, rows, state, step):
                 return _piqp_stage(C, d, kind, c0, c1, x, rows, state)
@@ -191,8 +191,10 @@ def _start(d, x, bounds, rows, state):
     The hard rows G x <= h may be reached up to ``FEASIBILITY_TOL``; x = 0 is feasible when
     every h_i >= -``FEASIBILITY_TOL``.
     """
-    x[:] = 0.0
-    rows[:] = OPEN
+    for i in range(x.shape[0]):
+        x[i] = 0.0
+    for i in range(rows.shape[0]):
+        rows[i] = OPEN
     feasible = 1
     for i in range(state[HARD_ROWS]):
         rows[i] = KEPT
@@ -235,13 +237,17 @@ def _closed_form_step(A, b, C, d, level, x, basis, bounds, rows, state, step):
     M, c, scale = _free_objective(A, b, level, x, basis, state)
     U, s, Vt = svd(M)
     rho = rank(s, scale)
-    z = combination(times(U.T[:rho], c) / s[:rho], Vt[:rho])
-    moved = x + (z if state[IDENTITY] else combination(z, basis[:r]))
-    step[:r, :r] = Vt
+    y = times(U.T[:rho], c)  # Uᵀc / σ on the first ρ singular directions
+    for i in range(rho):
+        y[i] /= s[i]
+    z = combination(y, Vt[:rho])
+    moved = _plus(x, z if state[IDENTITY] else combination(z, basis[:r]), 1.0)
+    copy_block(step, Vt)
     state[RANK] = rho
     if not _admits(C, d, level[C_START], level[C_STOP], moved, bounds, rows):
         return False
-    x[:] = moved
+    for i in range(x.shape[0]):
+        x[i] = moved[i]
     state[FEASIBLE], state[AT_ORIGIN] = 1, 0
     _narrow(basis, state, Vt[rho:])
     return True
@@ -265,7 +271,7 @@ def _narrow(basis, state, kernel):
     """Keep only the free directions N Kᵀ, K = ``kernel`` (r', r) with orthonormal rows."""
     r, kept = state[FREE], kernel.shape[0]
     if kept:
-        basis[:kept] = kernel if state[IDENTITY] else product(kernel, basis[:r])
+        copy_block(basis, kernel if state[IDENTITY] else product(kernel, basis[:r]))
     state[FREE], state[IDENTITY] = kept, 0
 
 
@@ -278,21 +284,41 @@ def _free_objective(A, b, level, x, basis, state):
     n, r = x.shape[0], state[FREE]
     identity = state[IDENTITY] == 1
     if level[KIND] & MINIMUM_NORM:  # A = I, b = 0
-        M = np.eye(n) if identity else np.ascontiguousarray(basis[:r].T)
-        return M, -x, math.sqrt(n)
+        M = np.eye(n) if identity else _transposed(basis[:r])
+        c = np.empty(n)
+        for i in range(n):
+            c[i] = -x[i]
+        return M, c, math.sqrt(n)
     Ak, bk = A[level[A_START] : level[A_STOP]], b[level[A_START] : level[A_STOP]]
     M = Ak.copy() if identity else times_transposed(Ak, basis[:r])
-    c = bk.copy() if state[AT_ORIGIN] else bk - times(Ak, x)
+    c = bk.copy() if state[AT_ORIGIN] else _plus(bk, times(Ak, x), -1.0)
     return M, c, np.linalg.norm(Ak)  # BLAS's dnrm2 scales as it sums: no overflow at 1e200
 
 
 @numba.njit(cache=True)
-def _free_rows(C, basis, state, selected):
-    """Rows ``selected`` of C in the free coordinates: C_i N."""
-    r = state[FREE]
-    out = np.empty((selected.shape[0], r))
+def _free_rows(C, basis, state, selected, out, first):
+    """Rows ``selected`` of C in the free coordinates, C_i N, into out[first:, :r]."""
     for row, i in enumerate(selected):
-        out[row] = C[i] if state[IDENTITY] else times(basis[:r], C[i])
+        for j in range(state[FREE]):
+            out[first + row, j] = C[i, j] if state[IDENTITY] else dot(basis[j], C[i])
+
+
+@numba.njit(cache=True)
+def _plus(u, v, sign):
+    """Return u + sign v (sign ±1), in a loop (cheaper to compile than numpy's ufunc)."""
+    out = np.empty(u.shape[0])
+    for i in range(u.shape[0]):
+        out[i] = u[i] + sign * v[i]
+    return out
+
+
+@numba.njit(cache=True)
+def _transposed(M):
+    """Mᵀ as a C-ordered array."""
+    out = np.empty((M.shape[1], M.shape[0]))
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            out[j, i] = M[i, j]
     return out
 
 
@@ -337,10 +363,11 @@ def objective_qp(data, layout, rows, state):
     x, basis, _, _, A, b, C, d = views(data, layout, state)
     level = layout[state[LEVEL]]
     M, c, _ = _free_objective(A, b, level, x, basis, state)
-    Mt = np.ascontiguousarray(M.T)
+    Mt = _transposed(M)
     own = _rows_in(rows, level[C_START], level[C_STOP], OPEN)
     selected = np.concatenate((own, _rows_in(rows, 0, rows.shape[0], KEPT)))
-    G = _free_rows(C, basis, state, selected)
+    G = np.empty((selected.shape[0], state[FREE]))
+    _free_rows(C, basis, state, selected, G, 0)
     return times_transposed(Mt, Mt), -times(Mt, c), G, _kept_slacks(C, d, x, state, selected)
 
 
@@ -360,13 +387,15 @@ def violation_qp(data, layout, rows, state):
     P = np.zeros((r + m, r + m))
     G = np.zeros((m + kept.shape[0], r + m))
     h = np.empty(m + kept.shape[0])
-    G[:m, :r] = _free_rows(C, basis, state, own)
-    G[m:, :r] = _free_rows(C, basis, state, kept)
+    _free_rows(C, basis, state, own, G, 0)
+    _free_rows(C, basis, state, kept, G, m)
     for i in range(m):
         P[r + i, r + i] = 1.0
         G[i, r + i] = -1.0
         h[i] = d[own[i]] - dot(C[own[i]], x)
-    h[m:] = _kept_slacks(C, d, x, state, kept)
+    slacks = _kept_slacks(C, d, x, state, kept)
+    for i in range(kept.shape[0]):
+        h[m + i] = slacks[i]
     return P, np.zeros(r + m), G, h
 
 
@@ -377,7 +406,9 @@ def _move(C, d, x, basis, bounds, rows, state, z):
     Each kept row's bound becomes max(d_i, C_i x) + ``FEASIBILITY_TOL``: a later closed-form
     step is taken when it exceeds no bound by more than the piqp point does (its round-off).
     """
-    x += z if state[IDENTITY] else combination(z, basis[: state[FREE]])
+    moved = _plus(x, z if state[IDENTITY] else combination(z, basis[: state[FREE]]), 1.0)
+    for i in range(x.shape[0]):
+        x[i] = moved[i]
     Cx = times(C, x)
     for i in range(Cx.shape[0]):
         if rows[i] == KEPT:
@@ -412,7 +443,7 @@ def take_violation_point(data, layout, rows, state, zw):
     level = layout[state[LEVEL]]
     c0, c1 = level[C_START], level[C_STOP]
     _move(C, d, x, basis, bounds, rows, state, zw[: state[FREE]])
-    w = times(C[c0:c1], x) - d[c0:c1]
+    w = _plus(times(C[c0:c1], x), d[c0:c1], -1.0)
     for i in range(w.shape[0]):
         if w[i] > FEASIBILITY_TOL:
             rows[c0 + i] = DROPPED
@@ -420,7 +451,9 @@ def take_violation_point(data, layout, rows, state, zw):
             w[i] = 0.0
     violated = _rows_in(rows, c0, c1, DROPPED)
     if violated.shape[0]:
-        _, s, Vt = svd(_free_rows(C, basis, state, violated))
+        M = np.empty((violated.shape[0], state[FREE]))
+        _free_rows(C, basis, state, violated, M, 0)
+        _, s, Vt = svd(M)
         _narrow(basis, state, Vt[rank(s, np.linalg.norm(C[c0:c1])) :])
     state[PHASE] = SETTLED
     return w
