@@ -239,10 +239,10 @@ def test_rows_of_a_level_solved_by_piqp_bound_the_closed_form_steps_below():
 
 
 def test_the_hard_rows_kept_between_solves_follow_the_callers_arrays():
-    # The solver keeps the bounds of the last h. Whatever happens to the caller's array
-    # between solves (unlocked, tightened and locked again; a read-only view of a base that is
-    # tightened; edited in place), every solve honours the values h has then: the
-    # unconstrained optimum (2, 2) must not pass a stale, looser bound.
+    # Whatever happens to the caller's array between solves (unlocked, tightened and locked
+    # again; a read-only view of a base that is tightened; edited in place), every solve
+    # honours the values h has then: the unconstrained optimum (2, 2) must not pass a stale,
+    # looser bound.
     solver = HQPSolver()
     level = [Level(A=np.eye(2), b=vec(2.0, 2.0))]
     G = np.eye(2)
