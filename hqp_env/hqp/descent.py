@@ -230,8 +230,8 @@ def _open_rows_hold(C, d, c0, c1, x, rows):
 def _closed_form_step(A, b, C, d, level, x, basis, bounds, rows, state, step):
     """Take the level's least-squares step (module docstring) if it breaks no inequality.
 
-    Leaves the step's Vᵀ in ``step`` and ρ in state[RANK] either way; on success moves x,
-    narrows N and returns True.
+    On success moves x, narrows N and returns True; else leaves the step's Vᵀ in ``step`` and
+    ρ in state[RANK] (for the null space of the step piqp takes over) and returns False.
     """
     r = state[FREE]
     M, c, scale = _free_objective(A, b, level, x, basis, state)
@@ -242,9 +242,9 @@ def _closed_form_step(A, b, C, d, level, x, basis, bounds, rows, state, step):
         y[i] /= s[i]
     z = combination(y, Vt[:rho])
     moved = _plus(x, z if state[IDENTITY] else combination(z, basis[:r]), 1.0)
-    copy_block(step, Vt)
-    state[RANK] = rho
     if not _admits(C, d, level[C_START], level[C_STOP], moved, bounds, rows):
+        copy_block(step, Vt)
+        state[RANK] = rho
         return False
     for i in range(x.shape[0]):
         x[i] = moved[i]
@@ -290,8 +290,8 @@ def _free_objective(A, b, level, x, basis, state):
             c[i] = -x[i]
         return M, c, math.sqrt(n)
     Ak, bk = A[level[A_START] : level[A_STOP]], b[level[A_START] : level[A_STOP]]
-    M = Ak.copy() if identity else times_transposed(Ak, basis[:r])
-    c = bk.copy() if state[AT_ORIGIN] else _plus(bk, times(Ak, x), -1.0)
+    M = Ak if identity else times_transposed(Ak, basis[:r])
+    c = bk if state[AT_ORIGIN] else _plus(bk, times(Ak, x), -1.0)
     return M, c, np.linalg.norm(Ak)  # BLAS's dnrm2 scales as it sums: no overflow at 1e200
 
 

@@ -79,7 +79,7 @@ class _Descent:
         self.data = np.empty(kernel.data_size(n_x, a_rows, c_rows))
         problem = A_parts + b_parts + C_parts + d_parts
         if problem:  # the state's arrays first, then the problem's (kernel.views)
-            size = sum(part.shape[0] for part in problem)
+            size = (a_rows + c_rows) * (n_x + 1)
             np.concatenate(problem, out=self.data[self.data.shape[0] - size :])
         self.rows = np.empty(c_rows, dtype=np.int8)
         self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)  # STARTED = 0: set up later
