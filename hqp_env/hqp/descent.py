@@ -22,8 +22,9 @@ next :func:`descend` finishes the level and goes on.
 
 The problem is stacked: all objectives (A, b), all inequalities (C, d), hard rows first, and a
 layout row per level with its row ranges (see ``A_START`` ... ``KIND``). One float array
-``data`` holds the state's arrays and then the problem's (see :func:`views`), so that each call
-takes four arrays (numba's dispatch costs per argument):
+``data`` holds the state's float arrays and then the problem's (see :func:`views`), so that each
+call takes four arrays, ``data``, ``layout``, ``rows`` and ``state`` (numba's dispatch costs per
+argument). The state:
 
 - ``x`` (n_x,): the point \bar x.
 - ``basis`` (n_x, n_x): rows 0..r-1 hold Nᵀ (unused while N = I, see ``IDENTITY``).
