@@ -46,7 +46,31 @@ def _fill_slots(distances, normals, owners, to_frame, sensor_range, slots, start
         values[at + 2] = nearness
 
 
-@numba.njit(cache=True)
+_IN1 = numba.types.Array(numba.float64, 1, "A", readonly=True)
+_IN2 = numba.types.Array(numba.float64, 2, "A", readonly=True)
+_SIGNATURE = numba.types.void(
+    _IN2,  # points
+    _IN1,  # pose
+    _IN2,  # poses
+    _IN2,  # velocities
+    _IN2,  # commands
+    _IN1,  # pins
+    _IN2,  # desired
+    _IN1,  # units
+    _IN1,  # robot_distances
+    _IN2,  # robot_normals
+    numba.types.Array(numba.intp, 1, "A", readonly=True),  # robot_owners
+    _IN1,  # team_distances
+    _IN2,  # team_normals
+    _IN1,  # target
+    numba.float64,  # stage
+    numba.intp,  # slots
+    numba.types.Array(numba.float64, 1, "C"),  # values
+    numba.types.Array(numba.float64, 2, "C"),  # positions
+)
+
+
+@numba.njit(_SIGNATURE, cache=True)  # one signature: any strides, read-only inputs
 def fill_values(
     points,
     pose,

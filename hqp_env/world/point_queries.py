@@ -79,8 +79,23 @@ def _polygon(x, y, vertices, normals, first, count):
     return signed, px, py, nx, ny
 
 
-@numba.njit(cache=True)
-def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, table):
+_IN2 = numba.types.Array(numba.float64, 2, "A", readonly=True)
+_PARTS = numba.types.Array(numba.int64, 2, "A", readonly=True)
+_SIGNATURE = numba.types.UniTuple(numba.intp, 2)(
+    _IN2,
+    numba.float64,
+    _PARTS,
+    _IN2,
+    _IN2,
+    _IN2,
+    _IN2,
+    numba.types.Array(numba.intp, 1, "C"),
+    numba.types.Array(numba.float64, 2, "C"),
+)
+
+
+@numba.njit(_SIGNATURE, cache=True)  # one signature: any strides, read-only inputs
+def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, owners, readings):
     """Readings of the points and of their centroid against every obstacle in range.
 
     Args:
@@ -95,8 +110,9 @@ def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, t
         circles: per circle (c_x, c_y, r) [m], (k, 3).
         vertices: the polygons' vertices [m], counter-clockwise, (v, 2).
         normals: their edges' outward unit normals (edge i ends at vertex i), (v, 2).
-        table: output rows (query point index, d_o, p_o x, p_o y, n_o x, n_o y), at least
-            (n + 1) × (number of obstacles) rows.
+        owners: output, the query point index of each reading, (r,) int64.
+        readings: output rows (d_o, p_o x, p_o y, n_o x, n_o y), (r, 5); r must be at least
+            (n + 1) × (number of obstacles).
 
     Returns:
         (rows written, first row of the centroid's readings).
@@ -119,7 +135,7 @@ def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, t
         part = 0
         while part < parts.shape[0]:
             obstacle = parts[part, 3]
-            row = table[rows]
+            row = readings[rows]
             nearest = sensor_range
             found = False
             while part < parts.shape[0] and parts[part, 3] == obstacle:
@@ -131,9 +147,9 @@ def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, t
                         reading = _polygon(x, y, vertices, normals, parts[part, 1], parts[part, 2])
                     if reading[0] < nearest:
                         nearest, found = reading[0], True
-                        row[1], row[2], row[3], row[4], row[5] = reading
+                        row[0], row[1], row[2], row[3], row[4] = reading
                 part += 1
             if found:
-                row[0] = index
+                owners[rows] = index
                 rows += 1
     return rows, centroid_rows

@@ -65,7 +65,6 @@ class ObstacleSensor:
         self._obstacles = len({obstacle for *_, obstacle in parts})
         self._range = math.nan  # the range self._widened is widened for (none yet)
         self._widened = self._boxes
-        self._table = np.empty((0, 6))
 
     def _boxes_for(self, sensor_range: float) -> np.ndarray:
         """Every part's bounding box widened by sensor_range + BOX_MARGIN on every side."""
@@ -89,8 +88,8 @@ class ObstacleSensor:
             its part with the smallest d_o (the first on a tie).
         """
         size = (points.shape[0] + 1) * self._obstacles
-        if self._table.shape[0] < size:
-            self._table = np.empty((size, 6))
+        owners = np.empty(size, dtype=np.intp)
+        table = np.empty((size, 5))  # new arrays: the readings are views of them
         rows, centroid_rows = read_table(
             points,
             sensor_range,
@@ -99,15 +98,14 @@ class ObstacleSensor:
             self._circles,
             self._vertices,
             self._normals,
-            self._table,
+            owners,
+            table,
         )
         if not rows:
             return _NO_SENSOR_READINGS
-        # A copy: the readings outlive the next call, which reuses the buffer.
-        table = self._table[:rows].copy()
         return SensorReadings(
-            individual=_proximity(table, slice(centroid_rows), with_owners=True),
-            team=_proximity(table, slice(centroid_rows, None), with_owners=False),
+            individual=_proximity(table[:centroid_rows], owners[:centroid_rows]),
+            team=_proximity(table[centroid_rows:rows], None),
         )
 
 
@@ -129,29 +127,23 @@ def _edge_normals(vertices: np.ndarray, parts: np.ndarray) -> np.ndarray:
     return normals
 
 
-def _proximity(table: np.ndarray, rows: slice, with_owners: bool) -> Proximity:
-    """The readings of some rows of a table (index, d_o, p_o, n_o) as a Proximity.
+def _proximity(table: np.ndarray, owners: np.ndarray | None) -> Proximity:
+    """Readings (d_o, p_o, n_o) per row of a table, as a Proximity.
 
-    Proximity's own checks cost 6 µs, as much as the queries of a whole control period; the
+    Proximity's own checks cost more than the queries of a whole control period; the
     sensor's arrays are consistent by construction and finite as the query points are. The
     fields go straight into the instance's ``__dict__``, where the frozen dataclass keeps
     them, at half the cost of four ``object.__setattr__`` calls.
 
     Args:
-        table: readings from finite query points, shape (m, 6).
-        rows: the rows to take.
-        with_owners: use the query point indices as the owners (robot indices), or give no
-            owners.
+        table: readings from finite query points, shape (m, 5).
+        owners: the query point indices as the owners (robot indices), (m,), or ``None``.
     """
-    distances = table[rows, 1]
-    if not distances.shape[0]:
-        return _NO_READINGS[with_owners]
+    if not table.shape[0]:
+        return _NO_READINGS[owners is not None]
     proximity = object.__new__(Proximity)
     vars(proximity).update(
-        points=table[rows, 2:4],
-        distances=distances,
-        normals=table[rows, 4:6],
-        owners=table[rows, 0].astype(np.intp) if with_owners else None,
+        points=table[:, 1:3], distances=table[:, 0], normals=table[:, 3:5], owners=owners
     )
     return proximity
 
