@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -75,18 +76,35 @@ class Readout:
     wheel_slip: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for value in (
-            self.poses,
-            self.velocities,
-            self.payload_pose,
-            self.pin_forces,
-            self.lateral_slip,
-            self.wheel_speeds_commanded,
-            self.wheel_speeds_achieved,
-            self.wheel_slip,
-        ):
-            if value is not None:
-                value.setflags(False)  # write=False: a third of the keyword call's cost
+        _freeze(self)
+
+    @classmethod
+    def of_read_only(cls, **fields: Any) -> Readout:
+        """A readout of arrays that are all read-only already (the world's, every period).
+
+        The same instance as ``Readout(**fields)``, without the frozen dataclass's
+        ``object.__setattr__`` calls and the flag changes: the fields go straight into the
+        instance's ``__dict__``, where the dataclass keeps them.
+        """
+        readout = object.__new__(cls)
+        vars(readout).update(fields)
+        return readout
+
+
+def _freeze(readout: Readout) -> None:
+    """Make a readout's arrays read-only."""
+    for value in (
+        readout.poses,
+        readout.velocities,
+        readout.payload_pose,
+        readout.pin_forces,
+        readout.lateral_slip,
+        readout.wheel_speeds_commanded,
+        readout.wheel_speeds_achieved,
+        readout.wheel_slip,
+    ):
+        if value is not None:
+            value.setflags(write=False)
 
 
 @dataclass(frozen=True)

@@ -133,7 +133,7 @@ def check_stiffness(spec: RobotSpec, moment: float, track_width: float, substep:
 
 
 class DriveState(NamedTuple):
-    """The robot centres' motion and the wheels' slips, arrays of n rows.
+    """The robot centres' motion and the wheels' slips, arrays of n rows (read-only).
 
     Attributes:
         poses: (x, y, θ) [m, m, rad], (n, 3); θ is pymunk's continuous body angle (not
@@ -322,6 +322,7 @@ class WheelDrive:
         if not table.size:  # bodies were added since the last state
             self._lay_out_state()
             table = self._read_state(rim_speeds)
+        table.setflags(write=False)  # a new table per call: every view of it is read-only
         rows = len(self.bodies) * ROW
         robots = table[:rows].reshape(-1, ROW)
         carried = self._carried is not None

@@ -312,9 +312,11 @@ class World:
     def _take_readout(self, commanded: np.ndarray, contacts: Contacts) -> Readout:
         wheels = self._wheels
         drive = self._drive.state(wheels.rim_speeds)
-        # The readout makes its arrays read-only; the wheel model's speeds may be among them
+        # The drive's arrays are read-only views; the wheel model's speeds are among them
         # uncopied, as the model replaces them every period and never writes into them.
-        return Readout(
+        commanded.setflags(write=False)
+        wheels.speeds.setflags(write=False)
+        return Readout.of_read_only(
             time=self._steps * self._dt,
             poses=drive.poses,
             velocities=drive.velocities,
