@@ -86,7 +86,7 @@ def _centralised_index(n: int, slots: int) -> np.ndarray:
 
 def centralised_observation(features: Features) -> np.ndarray:
     """The centralised observation (module table), float32."""
-    n, slots = features.robots.shape[0], features.team_slots.shape[0]
+    n, slots = features.n, features.slots
     return _bounded(features.values[_centralised_index(n, slots)])
 
 
@@ -124,7 +124,7 @@ def local_observations(features: Features) -> np.ndarray:
 
     Gathered from :attr:`Features.values` in one indexing, then the relative positions.
     """
-    n, slots = features.robots.shape[0], features.team_slots.shape[0]
+    n, slots = features.n, features.slots
     index, others, columns = _local_index(n, slots)
     rows = features.values[index]
     positions = features.positions

@@ -37,7 +37,6 @@ Every entry is clipped to [-10, 10] (:data:`OBSERVATION_LIMIT`), far beyond its 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
@@ -72,29 +71,58 @@ SLOT_SIZE = 3
 """Numbers per obstacle slot."""
 
 
-class Features(NamedTuple):
-    """Everything the observations are made of, at one state (a named tuple: cheap to build).
+class Features:
+    """Everything the observations are made of, at one state.
+
+    The arrays are views of :attr:`values`, made when asked for (an observation is gathered
+    from :attr:`values` in one indexing and needs none of them).
 
     Attributes:
-        robots: the per-robot table of the module doc, (n, 10).
-        positions: offset points in the formation frame, R(ψ)ᵀ (p_i - p_c) [m], (n, 2).
-        robot_slots: obstacle slots from each robot's offset point, (n, k, 3).
-        team_slots: obstacle slots from the centroid, (k, 3).
-        goal: the goal block, (4,).
-        stage: 1.0 in S2, 0.0 in S1.
-        values: ``robots``, ``robot_slots``, ``team_slots``, ``goal`` and ``stage`` flat and
-            in that order, (10 n + 3 k (n + 1) + 5,): the arrays above are views of it, so
-            that an observation is gathered from it in one indexing
+        values: :attr:`robots`, :attr:`robot_slots`, :attr:`team_slots`, :attr:`goal` and
+            :attr:`stage` flat and in that order, (10 n + 3 k (n + 1) + 5,)
             (:func:`values_size`).
+        positions: offset points in the formation frame, R(ψ)ᵀ (p_i - p_c) [m], (n, 2).
+        n: the number of robots.
+        slots: k, the obstacle slots per query point.
     """
 
-    robots: np.ndarray
-    positions: np.ndarray
-    robot_slots: np.ndarray
-    team_slots: np.ndarray
-    goal: np.ndarray
-    stage: float
-    values: np.ndarray
+    __slots__ = ("n", "positions", "slots", "values")
+
+    def __init__(self, values: np.ndarray, positions: np.ndarray, n: int, slots: int) -> None:
+        self.values = values
+        self.positions = positions
+        self.n = n
+        self.slots = slots
+
+    @property
+    def robots(self) -> np.ndarray:
+        """The per-robot table of the module doc, (n, 10)."""
+        return self.values[: self.n * ROBOT_FEATURES].reshape(self.n, ROBOT_FEATURES)
+
+    @property
+    def robot_slots(self) -> np.ndarray:
+        """Obstacle slots from each robot's offset point, (n, k, 3)."""
+        return self._slot_table()[: self.n]
+
+    @property
+    def team_slots(self) -> np.ndarray:
+        """Obstacle slots from the centroid, (k, 3)."""
+        return self._slot_table()[self.n]
+
+    @property
+    def goal(self) -> np.ndarray:
+        """The goal block, (4,)."""
+        return self.values[-5:-1]
+
+    @property
+    def stage(self) -> float:
+        """1.0 in S2, 0.0 in S1."""
+        return float(self.values[-1])
+
+    def _slot_table(self) -> np.ndarray:
+        start = self.n * ROBOT_FEATURES
+        size = (self.n + 1) * self.slots * SLOT_SIZE
+        return self.values[start : start + size].reshape(self.n + 1, self.slots, SLOT_SIZE)
 
 
 def values_size(n: int, slots: int) -> int:
@@ -136,9 +164,6 @@ class FeatureBuilder:
         self._no_target = np.zeros(4)
         self._target: Target | None = None  # the last target and its (x_t, y_t, ψ_t, 1.0)
         self._target_row = self._no_target
-        # Where each part of Features.values starts and ends.
-        self._table_end = self.n * ROBOT_FEATURES
-        self._goal_start = self._table_end + (self.n + 1) * slots * SLOT_SIZE
 
     def features(self, simulation: TransportSimulation, output: ControlOutput | None) -> Features:
         """The features of the simulation's current state (one compiled call).
@@ -176,16 +201,7 @@ class FeatureBuilder:
             values,
             positions,
         )
-        slots = values[self._table_end : self._goal_start].reshape(n + 1, self.slots, SLOT_SIZE)
-        return Features(
-            robots=values[: self._table_end].reshape(n, ROBOT_FEATURES),
-            positions=positions,
-            robot_slots=slots[:n],
-            team_slots=slots[n],
-            goal=values[self._goal_start : -1],
-            stage=stage,
-            values=values,
-        )
+        return Features(values, positions, n, self.slots)
 
     def _row_of(self, target: Target) -> np.ndarray:
         """(x_t, y_t, ψ_t, 1.0) of a target, made once while it stays the target."""
