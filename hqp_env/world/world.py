@@ -151,6 +151,7 @@ class World:
         self._payload: Payload | None = None
         self._steps = 0
         self._readout = self._take_readout(np.zeros((self._n, 2)), Contacts())
+        self._observed: np.ndarray | None = None  # the last observed_poses, for sense
         if payload_mounted:
             self.mount_payload()
 
@@ -345,7 +346,8 @@ class World:
         """
         sensor_range = check_positive(sensor_range, "sensor_range", infinite_allowed=True, unit="m")
         source = self._readout.poses
-        if poses is not None and poses is not source:  # the readout's are checked and read-only
+        # The readout's poses and those observed_poses made last are checked and read-only.
+        if poses is not None and poses is not source and poses is not self._observed:
             source = _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length)
         return self._sensor.read(points, sensor_range)
@@ -362,6 +364,10 @@ class World:
             heading_std: standard deviation of the heading error [rad].
 
         Returns:
-            Noisy poses (x, y, θ), shape (n, 3); the world's true state is unchanged.
+            Noisy poses (x, y, θ), shape (n, 3), read-only; the world's true state is
+            unchanged.
         """
-        return noisy_poses(self._readout.poses, rng, position_std, heading_std)
+        observed = noisy_poses(self._readout.poses, rng, position_std, heading_std)
+        observed.setflags(write=False)
+        self._observed = observed
+        return observed
