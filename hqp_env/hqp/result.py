@@ -111,6 +111,34 @@ class HQPResult:
         return np.flatnonzero(self.trace.G @ self.x >= self.trace.h - ACTIVE_TOL)
 
 
+def solve_trace(
+    levels: tuple[Level, ...],
+    violations: tuple[np.ndarray, ...],
+    iterations: tuple[int, ...],
+    G: np.ndarray | None,
+    h: np.ndarray | None,
+) -> SolveTrace:
+    """``SolveTrace(levels, violations, iterations, G, h)``, without its generated __new__."""
+    return tuple.__new__(SolveTrace, (levels, violations, iterations, G, h))
+
+
+def solved_result(x: np.ndarray, minimum_norm_iterations: int, trace: SolveTrace) -> HQPResult:
+    """``HQPResult(x, SOLVED, minimum_norm_iterations, trace=trace)``, in a control period.
+
+    The fields go straight into the frozen instance's __dict__, at a fraction of the cost of
+    the dataclass __init__ and its object.__setattr__ calls.
+    """
+    result = object.__new__(HQPResult)
+    vars(result).update(
+        x=x,
+        status=HQPStatus.SOLVED,
+        minimum_norm_iterations=minimum_norm_iterations,
+        message="",
+        trace=trace,
+    )
+    return result
+
+
 #: A row within this of its bound is reported active.
 ACTIVE_TOL = 1e-7
 _NO_ROWS = np.zeros(0, dtype=np.intp)

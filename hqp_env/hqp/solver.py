@@ -32,15 +32,76 @@ through the levels until one needs piqp, which is solved here, and the next call
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from hqp_env.hqp import descent as kernel
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
-from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
+from hqp_env.hqp.result import HQPResult, HQPStatus, solve_trace, solved_result
 
 __all__ = ["HQPSolver", "solve_hqp"]
+
+#: The violation w* of a level without inequalities (shared: it has no entry to change).
+_NO_ROWS = np.zeros(0)
+_NO_ROWS.setflags(write=False)
+
+
+class _Shape(NamedTuple):
+    """What every problem of one shape shares: its layout and the sizes of its arrays.
+
+    Attributes:
+        layout: the :mod:`hqp_env.hqp.descent` layout, int64 (levels + 1, 5) (never written).
+        data_size: the length of ``data``.
+        problem_size: the length of its last part, the stacked problem (A, b, C, d).
+        state: the starting ``state`` (zeros, the hard rows and n_x set), copied per solve.
+        inequality_rows: the rows of C, hard rows included.
+        violations: each level's w* when its rows hold: read-only zeros (shared by the
+            results of this shape; a settled level's own w* replaces its entry).
+        no_iterations: each level's piqp iterations when none is called: zeros.
+    """
+
+    layout: np.ndarray
+    data_size: int
+    problem_size: int
+    state: np.ndarray
+    inequality_rows: int
+    violations: tuple[np.ndarray, ...]
+    no_iterations: tuple[int, ...]
+
+
+def _new_shape(levels: Sequence[Level], hard_rows: int, n_x: int) -> _Shape:
+    """The :class:`_Shape` of levels of these row counts."""
+    layout: list[int] = []
+    a_rows, c_rows = 0, hard_rows
+    violations: list[np.ndarray] = []
+    for level in levels:
+        a_start, c_start = a_rows, c_rows
+        kind = 0
+        if level.A is not None:
+            a_rows += level.A.shape[0]
+            kind |= kernel.HAS_OBJECTIVE
+        if level.C is not None:
+            c_rows += level.C.shape[0]
+            kind |= kernel.HAS_INEQUALITIES
+        layout += (a_start, a_rows, c_start, c_rows, kind)
+        violations.append(np.zeros(c_rows - c_start) if level.C is not None else _NO_ROWS)
+    layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
+    for w in violations:
+        w.setflags(write=False)
+    state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)  # STARTED = 0: descend sets up
+    state[kernel.HARD_ROWS] = hard_rows
+    state[kernel.VARIABLES] = n_x
+    return _Shape(
+        np.array(layout, dtype=np.int64).reshape(-1, 5),
+        kernel.data_size(n_x, a_rows, c_rows),
+        (a_rows + c_rows) * (n_x + 1),
+        state,
+        c_rows,
+        tuple(violations),
+        (0,) * len(levels),
+    )
 
 
 class _Descent:
@@ -52,44 +113,17 @@ class _Descent:
     minimum-norm stage last), the inequality rows' status and the scalar state.
     """
 
-    def __init__(
-        self, levels: Sequence[Level], G: np.ndarray | None, h: np.ndarray | None, n_x: int
-    ) -> None:
-        layout: list[int] = []
-        A_parts: list[np.ndarray] = []
-        b_parts: list[np.ndarray] = []
-        C_parts, d_parts = ([], []) if G is None else ([G.ravel()], [h])
-        a_rows, c_rows = 0, 0 if G is None else G.shape[0]
-        for level in levels:
-            a_start, c_start = a_rows, c_rows
-            kind = 0
-            if level.A is not None:
-                A_parts.append(level.A.ravel())
-                b_parts.append(level.b)
-                a_rows += level.A.shape[0]
-                kind |= kernel.HAS_OBJECTIVE
-            if level.C is not None:
-                C_parts.append(level.C.ravel())
-                d_parts.append(level.d)
-                c_rows += level.C.shape[0]
-                kind |= kernel.HAS_INEQUALITIES
-            layout += (a_start, a_rows, c_start, c_rows, kind)
-        layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
-        self.layout = np.array(layout, dtype=np.int64).reshape(-1, 5)
-        self.data = np.empty(kernel.data_size(n_x, a_rows, c_rows))
-        problem = A_parts + b_parts + C_parts + d_parts
-        if problem:  # the state's arrays first, then the problem's (kernel.views)
-            size = (a_rows + c_rows) * (n_x + 1)
-            np.concatenate(problem, out=self.data[self.data.shape[0] - size :])
-        self.rows = np.empty(c_rows, dtype=np.int8)
-        self.state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)  # STARTED = 0: set up later
-        self.state[kernel.HARD_ROWS] = 0 if G is None else G.shape[0]
-        self.state[kernel.VARIABLES] = n_x
+    __slots__ = ("data", "layout", "rows", "shape", "state")
 
-    @property
-    def level(self) -> int:
-        """The level being solved (the level count + 1 once the minimum-norm stage is done)."""
-        return int(self.state[kernel.LEVEL])
+    def __init__(self, shape: _Shape, problem: list[np.ndarray]) -> None:
+        """Stack ``problem``: the flattened A's, the b's, the flattened C's (G first), the d's."""
+        self.shape = shape
+        self.layout = shape.layout
+        self.data = data = np.empty(shape.data_size)
+        if problem:  # the state's arrays first, then the problem's (kernel.views)
+            np.concatenate(problem, out=data[shape.data_size - shape.problem_size :])
+        self.rows = np.empty(shape.inequality_rows, dtype=np.int8)
+        self.state = shape.state.copy()
 
     @property
     def x(self) -> np.ndarray:
@@ -127,6 +161,7 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
+        self._shapes: dict[tuple[int, ...], _Shape] = {}
 
     def solve(
         self,
@@ -147,35 +182,78 @@ class HQPSolver:
         """
         if check:
             checked, G, h, n_x = validated_problem(levels, G, h)
+            levels = tuple(checked)
         else:
-            checked, n_x = list(levels), _variable_count(levels, G)
-        descent = _Descent(checked, G, h, n_x)
-        settled: dict[int, np.ndarray] = {}
-        iterations = [0] * (len(checked) + 1)  # the minimum-norm stage's last
+            levels, n_x = tuple(levels), _variable_count(levels, G)
+        # The flattened problem in the order of kernel.views, and its shape.
+        key = [n_x, 0 if G is None else G.shape[0]]
+        A_parts: list[np.ndarray] = []
+        b_parts: list[np.ndarray] = []
+        C_parts, d_parts = ([], []) if G is None else ([G.ravel()], [h])
+        for A, b, C, d in levels:
+            if A is None:
+                key.append(-1)
+            else:
+                key.append(A.shape[0])
+                A_parts.append(A.ravel())
+                b_parts.append(b)
+            if C is None:
+                key.append(-1)
+            else:
+                key.append(C.shape[0])
+                C_parts.append(C.ravel())
+                d_parts.append(d)
+        shape = self._shape(tuple(key), levels)
+        return self._descend(_Descent(shape, A_parts + b_parts + C_parts + d_parts), levels, G, h)
+
+    def _shape(self, key: tuple[int, ...], levels: tuple[Level, ...]) -> _Shape:
+        """The shape of problems with ``key`` = (n_x, hard rows, each level's A and C rows)."""
+        shape = self._shapes.get(key)
+        if shape is None:
+            shape = _new_shape(levels, key[1], key[0])
+            if len(self._shapes) < _MAX_CACHED_SHAPES:
+                self._shapes[key] = shape
+        return shape
+
+    def _descend(
+        self,
+        descent: _Descent,
+        levels: tuple[Level, ...],
+        G: np.ndarray | None,
+        h: np.ndarray | None,
+    ) -> HQPResult:
+        """Descend through the stacked levels, calling piqp where a closed-form step fails."""
+        state = descent.state
+        violations = descent.shape.violations
+        iterations: list[int] | None = None  # the minimum-norm stage's last; None: all 0
         try:
             action = descent.descend()
             while action != kernel.DONE:
-                k = descent.level
+                k = int(state[kernel.LEVEL])
+                if iterations is None:
+                    iterations = [0] * (len(levels) + 1)
                 if action == kernel.SETTLE:
-                    settled[k], spent = self._settle_violation(descent)
+                    w, spent = self._settle_violation(descent)
+                    violations = (*violations[:k], w, *violations[k + 1 :])
                 else:
                     spent = self._solve_objective(descent)
                 iterations[k] += spent
                 action = descent.descend()
         except (QPSolveError, np.linalg.LinAlgError) as failure:
-            k = descent.level
-            stage = f"level {k}" if k < len(checked) else "min-norm"
+            k = int(state[kernel.LEVEL])
+            stage = f"level {k}" if k < len(levels) else "min-norm"
             infeasible = isinstance(failure, QPSolveError) and failure.infeasible
             status = HQPStatus.INFEASIBLE if infeasible else HQPStatus.FAILED
             if isinstance(failure, np.linalg.LinAlgError):
                 failure = f"LAPACK's {failure}"
+            n_x = int(state[kernel.VARIABLES])
             return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
-        violations = tuple(
-            settled.get(k, _NO_ROWS if level.C is None else np.zeros(level.C.shape[0]))
-            for k, level in enumerate(checked)
-        )
-        trace = SolveTrace(tuple(checked), violations, tuple(iterations[:-1]), G, h)
-        return HQPResult(descent.x, HQPStatus.SOLVED, iterations[-1], trace=trace)
+        if iterations is None:
+            spent, minimum_norm = descent.shape.no_iterations, 0
+        else:
+            spent, minimum_norm = tuple(iterations[:-1]), iterations[-1]
+        trace = solve_trace(levels, violations, spent, G, h)
+        return solved_result(descent.x, minimum_norm, trace)
 
     def _solve_objective(self, descent: _Descent) -> int:
         """Minimise the current level's objective by piqp under its open and the kept rows.
@@ -199,9 +277,8 @@ class HQPSolver:
         return descent.take_violation_point(solution.x), solution.iterations
 
 
-#: The violation w* of a level without inequalities (shared: it has no entry to change).
-_NO_ROWS = np.zeros(0)
-_NO_ROWS.setflags(write=False)
+#: Problem shapes whose layouts a solver keeps.
+_MAX_CACHED_SHAPES = 64
 
 
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
