@@ -139,6 +139,8 @@ class TransportController:
         )
         for array in self.wheel_limits:
             array.setflags(write=False)
+        # The rows of the wheel limits' G and G flattened (the solver's stacking, every step).
+        self._hard = (self.wheel_limits[0].shape[0], self.wheel_limits[0].ravel())
         if p.team_safety_distance is None:
             self.team_safety_distance = self.formation.radius + p.individual_safety_distance
         else:
@@ -213,14 +215,35 @@ class TransportController:
                 raise invalid_owners(self.n, owners)
             self._checked_state(poses, goal)
         self._switch_stage(error_norm)
+        # The levels, and the problem stacked as the solver's descent takes it: the objectives'
+        # rows (A, then b), then the inequalities' (the wheel limits first).
+        G, h = self.wheel_limits
+        G_rows, G_flat = self._hard
+        n_x = 2 * self.n
+        A_f, b_f = rows[:m], targets[:m]
         if self.stage is Stage.FORMING:
-            levels = (_block_level(rows, targets, 0, m, split),)
+            C_i, d_i = rows[m:split], targets[m:split]
+            if split == m:
+                levels = (_level(A_f, b_f),)
+                key = (n_x, G_rows, m, -1)
+                problem = [A_f.ravel(), b_f, G_flat, h]
+            else:
+                levels = (_level(A_f, b_f, C_i, d_i),)
+                key = (n_x, G_rows, m, split - m)
+                problem = [A_f.ravel(), b_f, G_flat, C_i.ravel(), h, d_i]
         else:
-            levels = (
-                _block_level(rows, targets, 0, m, m),
-                _block_level(rows, targets, split, split + 3, end),
-            )
-        return self._solved(levels, error_norm)
+            A_n, b_n = rows[split : split + 3], targets[split : split + 3]
+            C_t, d_t = rows[split + 3 : end], targets[split + 3 : end]
+            if end == split + 3:
+                levels = (_level(A_f, b_f), _level(A_n, b_n))
+                key = (n_x, G_rows, m, -1, 3, -1)
+                problem = [A_f.ravel(), A_n.ravel(), b_f, b_n, G_flat, h]
+            else:
+                levels = (_level(A_f, b_f), _level(A_n, b_n, C_t, d_t))
+                key = (n_x, G_rows, m, -1, 3, end - split - 3)
+                problem = [A_f.ravel(), A_n.ravel(), b_f, b_n, G_flat, C_t.ravel(), h, d_t]
+        result = self.solver._solve_stacked(levels, G, h, key, problem)
+        return self._output(result, levels, error_norm)
 
     def observe(self, poses: np.ndarray, goal: np.ndarray | Sequence[float]) -> TeamState:
         """Check the state, evaluate the kinematics and the formation, and update the stage.
@@ -316,6 +339,11 @@ class TransportController:
 
     def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
+        return self._output(result, levels, error_norm)
+
+    def _output(
+        self, result: HQPResult, levels: tuple[Level, ...], error_norm: float
+    ) -> ControlOutput:
         solved = result.status is HQPStatus.SOLVED
         commands = result.x.reshape(self.n, 2).copy() if solved else np.zeros((self.n, 2))
         # The fields straight into the frozen instance's __dict__: a third of the cost of
@@ -369,8 +397,15 @@ class TransportController:
 def _block_level(rows: np.ndarray, targets: np.ndarray, start: int, split: int, end: int) -> Level:
     """The level of rows[start:end]: the objective (A, b) up to ``split``, then (C, d) if any."""
     if split == end:
-        return Level(rows[start:end], targets[start:end])
-    return Level(rows[start:split], targets[start:split], rows[split:end], targets[split:end])
+        return _level(rows[start:end], targets[start:end])
+    return _level(rows[start:split], targets[start:split], rows[split:end], targets[split:end])
+
+
+def _level(
+    A: np.ndarray, b: np.ndarray, C: np.ndarray | None = None, d: np.ndarray | None = None
+) -> Level:
+    """``Level(A, b, C, d)``, without the generated __new__ (every control period)."""
+    return tuple.__new__(Level, (A, b, C, d))
 
 
 _NO_INDIVIDUAL = Proximity.empty(with_owners=True)

@@ -206,6 +206,22 @@ class HQPSolver:
         shape = self._shape(tuple(key), levels)
         return self._descend(_Descent(shape, A_parts + b_parts + C_parts + d_parts), levels, G, h)
 
+    def _solve_stacked(
+        self,
+        levels: tuple[Level, ...],
+        G: np.ndarray,
+        h: np.ndarray,
+        key: tuple[int, ...],
+        problem: list[np.ndarray],
+    ) -> HQPResult:
+        """``solve(levels, G, h, check=False)`` for a caller that has the stacking at hand.
+
+        For the controller, whose stack has one of a few shapes: ``key`` and ``problem`` are
+        what :meth:`solve` would build, (n_x, the rows of G, each level's rows of A and of C,
+        -1 for an absent pair) and the flattened A's, b's, C's (G first) and d's (h first).
+        """
+        return self._descend(_Descent(self._shape(key, levels), problem), levels, G, h)
+
     def _shape(self, key: tuple[int, ...], levels: tuple[Level, ...]) -> _Shape:
         """The shape of problems with ``key`` = (n_x, hard rows, each level's A and C rows)."""
         shape = self._shapes.get(key)
