@@ -182,3 +182,35 @@ def test_an_iteration_limited_solve_is_accepted_only_when_it_meets_the_kkt_condi
     assert not backend._converged_without_gap(limit, info(1e-8, 1e-3, 1e-12), q)
     assert not backend._converged_without_gap(limit, info(1e-8, 1e-6, 1e-6), q)
     assert not backend._converged_without_gap(piqp.PIQP_NUMERICS, info(0.0, 0.0, 0.0), q)
+
+
+def result_values(result):
+    """Everything a solved result tells, copied: x, the reports, w* and the active hard rows."""
+    reports = [(r.residual, r.violation, r.active.copy(), r.iterations) for r in result.levels]
+    violations = [w.copy() for w in result.trace.violations]
+    return result.x.copy(), reports, violations, result.active_hard.copy()
+
+
+def test_a_solver_reused_across_problems_of_one_shape_gives_each_its_own_result():
+    # Problems of one shape share the solver's arrays (a control loop's solves): each result
+    # must equal a fresh solver's and stay as it was after the later solves.
+    rng = np.random.default_rng(11)
+    template, G, h = random_problem(rng, 5, 3)
+    solver = HQPSolver()
+    solved = []
+    for _ in range(20):
+        levels = [
+            Level(
+                rng.standard_normal(level.A.shape), 3.0 * rng.standard_normal(level.b.shape),
+                None if level.C is None else rng.standard_normal(level.C.shape),
+                None if level.d is None else rng.uniform(-1.0, 1.0, level.d.shape),
+            )
+            for level in template
+        ]  # fmt: skip
+        result = solver.solve(levels, G, h)
+        assert result.success
+        solved.append((levels, result, result_values(result)))
+    assert sum(result.iterations > 0 for _, result, _ in solved) > 0, "some need piqp"
+    for levels, result, values in solved:
+        np.testing.assert_equal(result_values(result), values)
+        np.testing.assert_equal(result_values(HQPSolver().solve(levels, G, h)), values)

@@ -32,7 +32,6 @@ through the levels until one needs piqp, which is solved here, and the next call
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
@@ -48,87 +47,78 @@ _NO_ROWS = np.zeros(0)
 _NO_ROWS.setflags(write=False)
 
 
-class _Shape(NamedTuple):
-    """What every problem of one shape shares: its layout and the sizes of its arrays.
-
-    Attributes:
-        layout: the :mod:`hqp_env.hqp.descent` layout, int64 (levels + 1, 5) (never written).
-        data_size: the length of ``data``.
-        problem_size: the length of its last part, the stacked problem (A, b, C, d).
-        state: the starting ``state`` (zeros, the hard rows and n_x set), copied per solve.
-        inequality_rows: the rows of C, hard rows included.
-        violations: each level's w* when its rows hold: read-only zeros (shared by the
-            results of this shape; a settled level's own w* replaces its entry).
-        no_iterations: each level's piqp iterations when none is called: zeros.
-    """
-
-    layout: np.ndarray
-    data_size: int
-    problem_size: int
-    state: np.ndarray
-    inequality_rows: int
-    violations: tuple[np.ndarray, ...]
-    no_iterations: tuple[int, ...]
-
-
-def _new_shape(levels: Sequence[Level], hard_rows: int, n_x: int) -> _Shape:
-    """The :class:`_Shape` of levels of these row counts."""
-    layout: list[int] = []
-    a_rows, c_rows = 0, hard_rows
-    violations: list[np.ndarray] = []
-    for level in levels:
-        a_start, c_start = a_rows, c_rows
-        kind = 0
-        if level.A is not None:
-            a_rows += level.A.shape[0]
-            kind |= kernel.HAS_OBJECTIVE
-        if level.C is not None:
-            c_rows += level.C.shape[0]
-            kind |= kernel.HAS_INEQUALITIES
-        layout += (a_start, a_rows, c_start, c_rows, kind)
-        violations.append(np.zeros(c_rows - c_start) if level.C is not None else _NO_ROWS)
-    layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
-    for w in violations:
-        w.setflags(write=False)
-    state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)  # STARTED = 0: descend sets up
-    state[kernel.HARD_ROWS] = hard_rows
-    state[kernel.VARIABLES] = n_x
-    return _Shape(
-        np.array(layout, dtype=np.int64).reshape(-1, 5),
-        kernel.data_size(n_x, a_rows, c_rows),
-        (a_rows + c_rows) * (n_x + 1),
-        state,
-        c_rows,
-        tuple(violations),
-        (0,) * len(levels),
-    )
-
-
 class _Descent:
-    """One solve's stacked problem and the state the compiled descent updates.
+    """The arrays the compiled descent works on, for problems of one shape, reused per solve.
 
     ``data``, ``layout``, ``rows`` and ``state`` are the arrays of
     :mod:`hqp_env.hqp.descent`: the state and the stacked problem (the levels' objectives, the
     hard rows and then every level's inequalities), each level's row ranges (the final
-    minimum-norm stage last), the inequality rows' status and the scalar state.
+    minimum-norm stage last), the inequality rows' status and the scalar state. A solve loads
+    its problem (:meth:`load`) and descends; nothing it returns is a view of these arrays, so
+    the next solve of the shape may overwrite them.
+
+    Attributes:
+        violations: each level's w* when its rows hold: read-only zeros, shared by the
+            results of this shape (a settled level's own w* replaces its entry).
+        no_iterations: each level's piqp iterations when none is called: zeros.
     """
 
-    __slots__ = ("data", "layout", "rows", "shape", "state")
+    __slots__ = (
+        "_problem_start",
+        "_start_state",
+        "data",
+        "layout",
+        "no_iterations",
+        "rows",
+        "state",
+        "violations",
+    )
 
-    def __init__(self, shape: _Shape, problem: list[np.ndarray]) -> None:
-        """Stack ``problem``: the flattened A's, the b's, the flattened C's (G first), the d's."""
-        self.shape = shape
-        self.layout = shape.layout
-        self.data = data = np.empty(shape.data_size)
-        if problem:  # the state's arrays first, then the problem's (kernel.views)
-            np.concatenate(problem, out=data[shape.data_size - shape.problem_size :])
-        self.rows = np.empty(shape.inequality_rows, dtype=np.int8)
-        self.state = shape.state.copy()
+    def __init__(self, levels: Sequence[Level], hard_rows: int, n_x: int) -> None:
+        """The arrays for levels of the row counts of ``levels``, under ``hard_rows`` rows of G."""
+        layout: list[int] = []
+        a_rows, c_rows = 0, hard_rows
+        violations: list[np.ndarray] = []
+        for level in levels:
+            a_start, c_start = a_rows, c_rows
+            kind = 0
+            if level.A is not None:
+                a_rows += level.A.shape[0]
+                kind |= kernel.HAS_OBJECTIVE
+            if level.C is not None:
+                c_rows += level.C.shape[0]
+                kind |= kernel.HAS_INEQUALITIES
+            layout += (a_start, a_rows, c_start, c_rows, kind)
+            violations.append(np.zeros(c_rows - c_start) if level.C is not None else _NO_ROWS)
+        layout += (a_rows, a_rows, c_rows, c_rows, kernel.MINIMUM_NORM)
+        for w in violations:
+            w.setflags(write=False)
+        self.violations = tuple(violations)
+        self.no_iterations = (0,) * len(levels)
+        self.layout = np.array(layout, dtype=np.int64).reshape(-1, 5)
+        self.data = np.empty(kernel.data_size(n_x, a_rows, c_rows))
+        # Where the problem (A, b, C, d) starts in data: after the state's arrays (kernel.views).
+        self._problem_start = self.data.shape[0] - (a_rows + c_rows) * (n_x + 1)
+        self.rows = np.empty(c_rows, dtype=np.int8)
+        # The starting state: zeros (STARTED = 0: descend sets x, N and the rows up).
+        self._start_state = np.zeros(kernel.STATE_SIZE, dtype=np.int64)
+        self._start_state[kernel.HARD_ROWS] = hard_rows
+        self._start_state[kernel.VARIABLES] = n_x
+        self.state = self._start_state.copy()
+
+    def load(self, problem: list[np.ndarray]) -> None:
+        """Stack ``problem`` and start again from the first level.
+
+        ``problem``: the flattened A's, the b's, the flattened C's (G first), the d's (h first).
+        """
+        if problem:
+            np.concatenate(problem, out=self.data[self._problem_start :])
+        self.state[:] = self._start_state
 
     @property
     def x(self) -> np.ndarray:
         """A copy of the current point."""
-        return self.data[: self.state[kernel.VARIABLES]].copy()
+        return self.data[: self._start_state[kernel.VARIABLES]].copy()
 
     def descend(self) -> int:
         """Solve levels in closed form from the current one; see :func:`kernel.descend`."""
@@ -161,7 +151,7 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
-        self._shapes: dict[tuple[int, ...], _Shape] = {}
+        self._descents: dict[tuple[int, ...], _Descent] = {}
 
     def solve(
         self,
@@ -203,8 +193,8 @@ class HQPSolver:
                 key.append(C.shape[0])
                 C_parts.append(C.ravel())
                 d_parts.append(d)
-        shape = self._shape(tuple(key), levels)
-        return self._descend(_Descent(shape, A_parts + b_parts + C_parts + d_parts), levels, G, h)
+        problem = A_parts + b_parts + C_parts + d_parts
+        return self._descend(self._loaded(tuple(key), levels, problem), levels, G, h)
 
     def _solve_stacked(
         self,
@@ -220,16 +210,19 @@ class HQPSolver:
         what :meth:`solve` would build, (n_x, the rows of G, each level's rows of A and of C,
         -1 for an absent pair) and the flattened A's, b's, C's (G first) and d's (h first).
         """
-        return self._descend(_Descent(self._shape(key, levels), problem), levels, G, h)
+        return self._descend(self._loaded(key, levels, problem), levels, G, h)
 
-    def _shape(self, key: tuple[int, ...], levels: tuple[Level, ...]) -> _Shape:
-        """The shape of problems with ``key`` = (n_x, hard rows, each level's A and C rows)."""
-        shape = self._shapes.get(key)
-        if shape is None:
-            shape = _new_shape(levels, key[1], key[0])
-            if len(self._shapes) < _MAX_CACHED_SHAPES:
-                self._shapes[key] = shape
-        return shape
+    def _loaded(
+        self, key: tuple[int, ...], levels: tuple[Level, ...], problem: list[np.ndarray]
+    ) -> _Descent:
+        """The descent of ``key`` = (n_x, hard rows, each level's A and C rows), loaded."""
+        descent = self._descents.get(key)
+        if descent is None:
+            descent = _Descent(levels, key[1], key[0])
+            if len(self._descents) < _MAX_CACHED_SHAPES:
+                self._descents[key] = descent
+        descent.load(problem)
+        return descent
 
     def _descend(
         self,
@@ -240,7 +233,7 @@ class HQPSolver:
     ) -> HQPResult:
         """Descend through the stacked levels, calling piqp where a closed-form step fails."""
         state = descent.state
-        violations = descent.shape.violations
+        violations = descent.violations
         iterations: list[int] | None = None  # the minimum-norm stage's last; None: all 0
         try:
             action = descent.descend()
@@ -265,7 +258,7 @@ class HQPSolver:
             n_x = int(state[kernel.VARIABLES])
             return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
         if iterations is None:
-            spent, minimum_norm = descent.shape.no_iterations, 0
+            spent, minimum_norm = descent.no_iterations, 0
         else:
             spent, minimum_norm = tuple(iterations[:-1]), iterations[-1]
         trace = solve_trace(levels, violations, spent, G, h)
