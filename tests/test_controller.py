@@ -5,6 +5,7 @@ import piqp
 import pytest
 
 from hqp_env import ControllerParams, Stage, TransportController
+from hqp_env.hqp import HQPSolver
 from hqp_env.hqp.piqp_backend import QPSolveError
 from hqp_env.kinematic_sim import KinematicSimulator, run_kinematic
 from hqp_env.kinematics import offset_points, wheel_speeds
@@ -299,6 +300,30 @@ def test_the_step_solves_the_stack_of_the_tasks_with_the_stages_obstacle_rows(st
         present = [array for array in level if array is not None]  # S2's formation has no C
         for got, want in zip(present, arrays, strict=True):
             np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-14)
+
+
+@pytest.mark.parametrize("stage", [Stage.FORMING, Stage.CARRYING])
+@pytest.mark.parametrize("sensed", [True, False])
+def test_the_steps_result_is_the_public_solve_of_its_stack(stage, sensed):
+    # The step hands the solver its stack already flattened: every stack shape it builds (with
+    # and without avoidance rows) must solve as HQPSolver.solve solves the output's levels.
+    controller = TransportController(SQUARE, FRONT, stage=stage)
+    poses = perturbed_start(seed=4, spread=0.02 if stage is Stage.CARRYING else 0.3)
+    individual = team = None
+    if sensed:
+        simulator = KinematicSimulator(poses, [[0.3, 2.0], [2.5, 0.0]], [0.5, 0.4], dt=0.02)
+        individual, team = simulator.sense(controller.params.offset_length, sensor_range=5.0)
+    output = controller.step(poses, [4.0, 1.0, 2.5], individual, team)
+    assert output.stage is stage
+    assert any(level.C is not None for level in output.levels) is sensed
+    expected = HQPSolver().solve(output.levels, *controller.wheel_limits)
+    np.testing.assert_array_equal(output.result.x, expected.x)
+    assert output.result.iterations == expected.iterations
+    for got, want in zip(output.result.levels, expected.levels, strict=True):
+        assert (got.residual, got.violation, got.iterations) == (
+            want.residual, want.violation, want.iterations,
+        )  # fmt: skip
+        np.testing.assert_array_equal(got.active, want.active)
 
 
 @pytest.mark.parametrize("stage", [Stage.FORMING, Stage.CARRYING])
