@@ -345,9 +345,12 @@ class World:
             centroid p_c = (1/n) Σ p_i without owners.
         """
         sensor_range = check_positive(sensor_range, "sensor_range", infinite_allowed=True, unit="m")
-        source = self._readout.poses
         # The readout's poses and those observed_poses made last are checked and read-only.
-        if poses is not None and poses is not source and poses is not self._observed:
+        if poses is None:
+            source = self._readout.poses
+        elif poses is self._readout.poses or poses is self._observed:
+            source = poses
+        else:
             source = _pose_array(poses, "poses", self._n)
         points = offset_points(source, self._params.offset_length)
         return self._sensor.read(points, sensor_range)

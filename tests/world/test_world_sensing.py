@@ -175,6 +175,19 @@ def test_sensing_from_given_poses_uses_their_offset_points():
     assert len(World([(0.0, 0.0, 0.0)]).sense(math.inf).team) == 0
 
 
+def test_sensing_from_observed_poses_uses_them():
+    """The poses observed_poses returns are sensed from as given, not the true ones."""
+    world = World([(0.0, 0.0, 0.0), (0.0, 1.0, 0.0)], obstacles=(Circle((3.0, 0.0), 0.5),))
+    observed = world.observed_poses(np.random.default_rng(4), position_std=0.3)
+    from_observed = world.sense(10.0, poses=observed).individual
+    np.testing.assert_array_equal(
+        from_observed.distances, world.sense(10.0, poses=observed.copy()).individual.distances
+    )
+    assert not np.array_equal(from_observed.distances, world.sense(10.0).individual.distances)
+    with pytest.raises(ValueError, match="assignment destination is read-only"):
+        observed[0, 0] = 1.0
+
+
 def test_localisation_noise_is_seeded_and_has_the_requested_spread(square_poses):
     world = World(square_poses)
     first = world.observed_poses(np.random.default_rng(5), 0.034, 0.02)
