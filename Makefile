@@ -19,10 +19,16 @@ $(VENV)/.dev: $(VENV)/.core
 demo: $(VENV)/.core
 	$(PY) -m baselines.evaluate --out results
 
+# The compiled kernels' tests run a second time with numba's bounds checks (their own cache):
+# an index out of an array's bounds raises there instead of writing past it.
+KERNEL_TESTS := tests/world tests/test_controller.py tests/test_hqp_known.py \
+	tests/test_hqp_properties.py tests/test_hqp_descent.py tests/envs/test_env_fuzz.py
+
 test: $(VENV)/.dev
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest
+	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$(VENV)/numba-boundscheck $(PY) -m pytest -q $(KERNEL_TESTS)
 
 bench: $(VENV)/.core
 	for script in control_step world_step mission env_step; do \

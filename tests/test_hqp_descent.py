@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from hqp_env.hqp import HQPSolver, Level, dense
+from hqp_env.hqp import HQPSolver, Level, descent
 
 TOL = 1e-6
 
@@ -12,7 +12,7 @@ TOL = 1e-6
 @pytest.mark.parametrize("shape", [(1, 1), (3, 2), (2, 3), (6, 8), (8, 6), (13, 16)])
 def test_svd_is_scipys_lapack_dgesdd(shape):
     M = np.random.default_rng(sum(shape)).standard_normal(shape)
-    U, s, Vt = dense.svd(M)
+    U, s, Vt = descent.svd(M)
     U_ref, s_ref, Vt_ref = scipy.linalg.svd(M, lapack_driver="gesdd")
     np.testing.assert_allclose(s, s_ref, rtol=1e-14)
     np.testing.assert_allclose(np.abs(U), np.abs(U_ref), atol=1e-12)  # signs may differ
@@ -22,7 +22,7 @@ def test_svd_is_scipys_lapack_dgesdd(shape):
 
 @pytest.mark.parametrize("shape", [(0, 3), (3, 0), (0, 0)])
 def test_svd_of_a_matrix_without_entries_is_identities(shape):
-    U, s, Vt = dense.svd(np.zeros(shape))
+    U, s, Vt = descent.svd(np.zeros(shape))
     np.testing.assert_array_equal(U, np.eye(shape[0]))
     assert s.shape == (0,)
     np.testing.assert_array_equal(Vt, np.eye(shape[1]))
@@ -30,21 +30,21 @@ def test_svd_of_a_matrix_without_entries_is_identities(shape):
 
 def test_rank_counts_singular_values_above_the_relative_tolerance():
     s = np.array([2.0, 1.0, 1e-9, 1e-11, 0.0])
-    assert dense.rank(s, 1.0) == 3
-    assert dense.rank(s, 1e3) == 2
-    assert dense.rank(np.zeros(0), 1.0) == 0
+    assert descent.rank(s, 1.0) == 3
+    assert descent.rank(s, 1e3) == 2
+    assert descent.rank(np.zeros(0), 1.0) == 0
 
 
 def test_products_match_numpy():
     rng = np.random.default_rng(0)
     P, Q, v = rng.standard_normal((4, 5)), rng.standard_normal((5, 3)), rng.standard_normal(5)
-    np.testing.assert_allclose(dense.times(P, v), P @ v, rtol=1e-14)
-    np.testing.assert_allclose(dense.combination(v, Q), v @ Q, rtol=1e-14)
-    np.testing.assert_allclose(dense.product(P, Q), P @ Q, rtol=1e-14)
-    np.testing.assert_allclose(dense.times_transposed(P, P), P @ P.T, rtol=1e-14)
-    assert dense.dot(v, v) == pytest.approx(v @ v, rel=1e-15)
+    np.testing.assert_allclose(descent.times(P, v), P @ v, rtol=1e-14)
+    np.testing.assert_allclose(descent.combination(v, Q), v @ Q, rtol=1e-14)
+    np.testing.assert_allclose(descent.product(P, Q), P @ Q, rtol=1e-14)
+    np.testing.assert_allclose(descent.times_transposed(P, P), P @ P.T, rtol=1e-14)
+    assert descent.dot(v, v) == pytest.approx(v @ v, rel=1e-15)
     target = np.zeros((6, 6))
-    dense.copy_block(target, Q)
+    descent.copy_block(target, Q)
     np.testing.assert_array_equal(target[:5, :3], Q)
     assert not target[5:].any() and not target[:, 3:].any()
 

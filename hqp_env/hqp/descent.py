@@ -35,7 +35,11 @@ argument). The state:
   set starts a solve.
 - ``step`` (n_x, n_x): the failed step's Vᵀ (r, r), whose rows \rho..r-1 span null(M).
 
-The linear algebra is in :mod:`hqp_env.hqp.dense` (LAPACK's SVD, loops for the products).
+The linear algebra is at the end: LAPACK's dgesdd (numba's ``np.linalg.svd``, scipy's LAPACK,
+as the solver called it before it was compiled), and the products of the small matrices as
+plain loops, summed in index order (a BLAS call costs more than the product at these sizes). It
+lives in this module because numba's on-disk cache tracks a kernel's own source file only: a
+kernel calling kernels of another module would keep running their old code after an edit.
 """
 
 from __future__ import annotations
@@ -45,29 +49,26 @@ import math
 import numba
 import numpy as np
 
-from hqp_env.hqp.dense import (
-    RANK_TOL,
-    combination,
-    copy_block,
-    dot,
-    product,
-    rank,
-    svd,
-    times,
-    times_transposed,
-)
-
 __all__ = [
     "DONE",
     "FEASIBILITY_TOL",
     "RANK_TOL",
     "SETTLE",
     "SOLVE_QP",
+    "combination",
+    "copy_block",
     "data_size",
     "descend",
+    "dot",
+    "frobenius_norm",
     "objective_qp",
+    "product",
+    "rank",
+    "svd",
     "take_objective_point",
     "take_violation_point",
+    "times",
+    "times_transposed",
     "views",
     "violation_qp",
 ]
@@ -168,7 +169,7 @@ def descend(data, layout, rows, state):
         if state[PHASE] == STEPPED:  # piqp solved the objective: narrow by the step's null(M)
             r = state[FREE]
             kernel = np.empty((r - state[RANK], r))
-            copy_block(kernel, step[state[RANK] : r])
+            copy_block(kernel, step[state[RANK] : r, :r])
             _narrow(basis, state, kernel)
         elif state[FREE] and kind & (HAS_OBJECTIVE | MINIMUM_NORM):
             if not _closed_form_step(A, b, C, d, layout[k], x, basis, bounds, rows, state, step):
@@ -293,7 +294,7 @@ def _free_objective(A, b, level, x, basis, state):
     Ak, bk = A[level[A_START] : level[A_STOP]], b[level[A_START] : level[A_STOP]]
     M = Ak if identity else times_transposed(Ak, basis[:r])
     c = bk if state[AT_ORIGIN] else _plus(bk, times(Ak, x), -1.0)
-    return M, c, np.linalg.norm(Ak)  # BLAS's dnrm2 scales as it sums: no overflow at 1e200
+    return M, c, frobenius_norm(Ak)
 
 
 @numba.njit(cache=True)
@@ -455,6 +456,110 @@ def take_violation_point(data, layout, rows, state, zw):
         M = np.empty((violated.shape[0], state[FREE]))
         _free_rows(C, basis, state, violated, M, 0)
         _, s, Vt = svd(M)
-        _narrow(basis, state, Vt[rank(s, np.linalg.norm(C[c0:c1])) :])
+        _narrow(basis, state, Vt[rank(s, frobenius_norm(C[c0:c1])) :])
     state[PHASE] = SETTLED
     return w
+
+
+# Dense linear algebra of the descent's small matrices.
+
+#: Singular values below this fraction of a level's Frobenius norm are zero (rank decisions).
+RANK_TOL = 1e-10
+
+
+@numba.njit(cache=True)
+def svd(M):
+    """Full SVD M = U diag(s) Vᵀ by LAPACK's dgesdd; (I, [], I) for a matrix without entries."""
+    m, r = M.shape
+    if m == 0 or r == 0:
+        return np.eye(m).T, np.zeros(0), np.eye(r)
+    U, s, Vt = np.linalg.svd(M)
+    return U, s, np.ascontiguousarray(Vt)  # its rows are sliced: C order keeps them contiguous
+
+
+@numba.njit(cache=True)
+def frobenius_norm(M):
+    """||M||_F of a finite matrix, the largest |entry| m factored out: m sqrt(Σ (M_ij / m)²).
+
+    No overflow at entries of 1e200 nor underflow at 1e-200, compiled or not.
+    """
+    largest = 0.0
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            largest = max(largest, abs(M[i, j]))
+    if largest == 0.0:
+        return 0.0
+    total = 0.0
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            ratio = M[i, j] / largest
+            total += ratio * ratio
+    return largest * math.sqrt(total)
+
+
+@numba.njit(cache=True)
+def rank(s, scale):
+    """How many singular values s exceed ``RANK_TOL * scale``."""
+    tol = RANK_TOL * scale
+    count = 0
+    for value in s:
+        if value > tol:
+            count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def dot(u, v):
+    """uᵀ v, summed in index order."""
+    total = 0.0
+    for i in range(u.shape[0]):
+        total += u[i] * v[i]
+    return total
+
+
+@numba.njit(cache=True)
+def times(M, v):
+    """M v: the dot product of each row of M with v."""
+    out = np.empty(M.shape[0])
+    for i in range(M.shape[0]):
+        out[i] = dot(M[i], v)
+    return out
+
+
+@numba.njit(cache=True)
+def times_transposed(P, Q):
+    """P Qᵀ: entry (i, j) is the dot product of rows P_i and Q_j."""
+    out = np.empty((P.shape[0], Q.shape[0]))
+    for i in range(P.shape[0]):
+        for j in range(Q.shape[0]):
+            out[i, j] = dot(P[i], Q[j])
+    return out
+
+
+@numba.njit(cache=True)
+def combination(v, M):
+    """vᵀ M = Σ_i v_i M_i: the rows of M combined, in index order."""
+    out = np.zeros(M.shape[1])
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            out[j] += v[i] * M[i, j]
+    return out
+
+
+@numba.njit(cache=True)
+def product(P, Q):
+    """P Q: row i is the combination of the rows of Q with the entries of P_i."""
+    out = np.zeros((P.shape[0], Q.shape[1]))
+    for i in range(P.shape[0]):
+        for k in range(P.shape[1]):
+            for j in range(Q.shape[1]):
+                out[i, j] += P[i, k] * Q[k, j]
+    return out
+
+
+@numba.njit(cache=True)
+def copy_block(target, source):
+    """target[:m, :n] = source (m, n), in loops (cheaper to compile than a slice assignment)."""
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            target[i, j] = source[i, j]

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numba
 import numpy as np
 import pymunk
 import pymunk._chipmunk
@@ -50,28 +51,54 @@ __all__ = [
     "handle",
 ]
 
-# The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
-binding.load_library_permanently(pymunk._chipmunk.__file__)
-#: In compiled code, ``compiled_space_step(space, dt)``: the C step of ``Space.step(dt)`` of
-#: the space at address ``space``, without pymunk's bookkeeping around it (a first-step mass
-#: check, and the additions, removals and post-step callbacks queued during the step): valid
-#: for a space whose bodies have a mass and whose callbacks do not change it, as the world's.
-compiled_space_step = types.ExternalFunction("cpSpaceStep", types.void(types.intp, types.float64))
-#: In compiled code, ``compiled_each_body(space, iterator, data)``: ``cpSpaceEachBody``, the
-#: C function at address ``iterator`` called with every body of the space and ``data``.
-compiled_each_body = types.ExternalFunction(
-    "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
-)
-#: In compiled code, ``compiled_body_set_angle(body, angle)``: ``Body.angle = angle`` [rad]
-#: for the body at address ``body``.
-compiled_body_set_angle = types.ExternalFunction(
-    "cpBodySetAngle", types.void(types.intp, types.float64)
-)
-#: In compiled code, ``compiled_constraint_impulse(constraint) -> float`` [N s]:
-#: ``Constraint.impulse`` of the constraint at that address.
-compiled_constraint_impulse = types.ExternalFunction(
-    "cpConstraintGetImpulse", types.float64(types.intp)
-)
+if numba.config.DISABLE_JIT:  # the kernels run as Python (to debug them): the same C calls
+
+    def compiled_space_step(space: int, dt: float) -> None:
+        """``cpSpaceStep`` of the space at address ``space``, through cffi."""
+        lib.cpSpaceStep(ffi.cast("cpSpace *", int(space)), dt)
+
+    def compiled_each_body(space: int, iterator: int, data: int) -> None:
+        """``cpSpaceEachBody`` with the iterator function at ``iterator``, through cffi."""
+        function = ffi.cast("cpSpaceBodyIteratorFunc", int(iterator))
+        lib.cpSpaceEachBody(
+            ffi.cast("cpSpace *", int(space)), function, ffi.cast("void *", int(data))
+        )
+
+    def compiled_body_set_angle(body: int, angle: float) -> None:
+        """``cpBodySetAngle`` of the body at address ``body``, through cffi."""
+        lib.cpBodySetAngle(ffi.cast("cpBody *", int(body)), angle)
+
+    def compiled_constraint_impulse(constraint: int) -> float:
+        """``cpConstraintGetImpulse`` of the constraint at that address, through cffi."""
+        return lib.cpConstraintGetImpulse(ffi.cast("cpConstraint *", int(constraint)))
+
+else:
+    # The library's symbols, for numba's linker (its own, in-process: pymunk has loaded it).
+    # substeps.py and drive_state.py compile these signatures into their cached code: after
+    # changing one, delete those modules' numba cache (__pycache__/*.nbi, *.nbc).
+    binding.load_library_permanently(pymunk._chipmunk.__file__)
+    #: In compiled code, ``compiled_space_step(space, dt)``: the C step of ``Space.step(dt)`` of
+    #: the space at address ``space``, without pymunk's bookkeeping around it (a first-step mass
+    #: check, and the additions, removals and post-step callbacks queued during the step): valid
+    #: for a space whose bodies have a mass and whose callbacks do not change it, as the world's.
+    compiled_space_step = types.ExternalFunction(
+        "cpSpaceStep", types.void(types.intp, types.float64)
+    )
+    #: In compiled code, ``compiled_each_body(space, iterator, data)``: ``cpSpaceEachBody``, the
+    #: C function at address ``iterator`` called with every body of the space and ``data``.
+    compiled_each_body = types.ExternalFunction(
+        "cpSpaceEachBody", types.void(types.intp, types.intp, types.intp)
+    )
+    #: In compiled code, ``compiled_body_set_angle(body, angle)``: ``Body.angle = angle`` [rad]
+    #: for the body at address ``body``.
+    compiled_body_set_angle = types.ExternalFunction(
+        "cpBodySetAngle", types.void(types.intp, types.float64)
+    )
+    #: In compiled code, ``compiled_constraint_impulse(constraint) -> float`` [N s]:
+    #: ``Constraint.impulse`` of the constraint at that address.
+    compiled_constraint_impulse = types.ExternalFunction(
+        "cpConstraintGetImpulse", types.float64(types.intp)
+    )
 
 _each_body = lib.cpSpaceEachBody
 _get_fields = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
@@ -103,18 +130,17 @@ class BodyBatch:
     ``Space.static_body`` has been asked for), with the selected fields in pymunk.batch's
     packing order (``pymunk.batch.get_body_layout``): angle, position, velocity, angular
     velocity, force, torque, vectors as x then y; ANGLE | VELOCITY | ANGULAR_VELOCITY, for
-    one, gives (θ, ẋ, ẏ, θ̇) per body. :meth:`write` sets the same fields of every body from the
-    records, edited or not: a field left as read is set to its own value, which changes
-    nothing but wakes the body (the world's space never lets bodies sleep).
+    one, gives (θ, ẋ, ẏ, θ̇) per body. The setter iterator (``addresses[3]``) sets the same fields
+    of every body from the records, edited or not: a field left as read is set to its own value,
+    which changes nothing but wakes the body (the world's space never lets bodies sleep).
 
     These are ``pymunk.batch``'s C iterators, which call ``cpBodyGetAngle``,
     ``cpBodySetForce``... as pymunk's properties do; ``pymunk.batch.get_space_bodies`` costs
     1.9 µs around this 0.55 µs call for 9 bodies, in its own Python.
 
-    Compiled code reads and writes as :meth:`read` and :meth:`write` do with
-    :data:`compiled_each_body`, the :attr:`addresses` and the :attr:`count` field, into the
-    array the last :meth:`read` returned: valid while no body is added, as the records then
-    stay where they are.
+    Compiled code reads as :meth:`read` does, and writes, with :data:`compiled_each_body`, the
+    :attr:`addresses` and the :attr:`count` field, in the array the last :meth:`read` returned:
+    valid while no body is added, as the records then stay where they are.
 
     Args:
         space: the space whose bodies to read and write (bodies may be added between reads;
@@ -134,7 +160,8 @@ class BodyBatch:
             [address(pointer) for pointer in (self._handle, self._fields, _get_fields, _set_fields)]
         )
         """The space's, the iteration data's and the getter's and setter's addresses, int64
-        (4,): ``compiled_each_body(addresses[0], addresses[2], addresses[1])`` reads."""
+        (4,): ``compiled_each_body(addresses[0], addresses[2], addresses[1])`` reads,
+        ``compiled_each_body(addresses[0], addresses[3], addresses[1])`` writes."""
         self.count = np.frombuffer(ffi.buffer(self._floats, ffi.sizeof("int")), np.intc)
         """The C array's ``num`` field, int32 (1,), a view: the floats read, and where the
         setter starts taking them; set it to 0 before every read and write."""
@@ -163,14 +190,6 @@ class BodyBatch:
             self._num, self._max = floats.num, floats.max
             self._records = np.frombuffer(ffi.buffer(floats.arr, floats.num * _FLOAT_BYTES))
         return self._records
-
-    def write(self) -> None:
-        """Set every body's fields from the records of the last :meth:`read`.
-
-        No body may have been added or removed since that read.
-        """
-        self._floats.num = 0  # the setter takes the records from the array's start
-        _each_body(self._handle, _set_fields, self._fields)
 
     def offset(self, body: pymunk.Body) -> int:
         """Where the body's record starts in the view :meth:`read` returns (as of now).

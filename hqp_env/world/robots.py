@@ -278,8 +278,11 @@ class WheelDrive:
                 speeds in every substep.
             substeps: how many substeps to run.
 
+        Bodies may be added to the space between periods only (see :mod:`hqp_env.world.world`).
+
         Raises:
-            RuntimeError: if a body was added to or removed from the space during a substep.
+            RuntimeError: if the space's bodies still do not match the records after they
+                were laid out again (an internal error).
         """
         done = self._run(rim_speeds, substeps)
         if done == 0 and substeps > 0:  # bodies were added since the last period

@@ -111,9 +111,9 @@ def run_substeps(
 
     Returns:
         ``substeps``, or the substep at whose start the space's bodies no longer filled
-        ``records`` (then nothing more is read or written): 0 if they changed since the last
-        read (read and lay them out again, and call again), later if a callback added or
-        removed a body.
+        ``records`` (then nothing more is read or written): 0 when bodies were added since
+        the last read (read and lay them out again, and call again). Bodies cannot change
+        during the loop: Chipmunk aborts when a callback adds or removes one while it steps.
     """
     stiffness, half_track, substep = constants[0], constants[1], constants[2]
     bodies = loads.size // _LOAD

@@ -16,8 +16,9 @@ A period is three compiled calls (numba): the wheel plan (:mod:`hqp_env.world.wh
 the substeps (:mod:`hqp_env.world.substeps`) and the readout of the robots' state, the
 payload's pose and the pin forces (:mod:`hqp_env.world.drive_state`); they read and write
 every body of the space in one C call each and call Chipmunk's C functions directly
-(:mod:`hqp_env.world.chipmunk`), as sensing does from Python: the same functions as
-pymunk's properties, without their Python overhead.
+(:mod:`hqp_env.world.chipmunk`): the same functions as pymunk's properties, without their
+Python overhead. Bodies may be added to the space only between periods: Chipmunk aborts the
+process when a callback adds or removes one while the space steps.
 """
 
 from __future__ import annotations
@@ -370,7 +371,7 @@ class World:
             Noisy poses (x, y, θ), shape (n, 3), read-only; the world's true state is
             unchanged.
         """
-        observed = noisy_poses(self._readout.poses, rng, position_std, heading_std)
-        observed.setflags(write=False)
-        self._observed = observed
-        return observed
+        noisy = noisy_poses(self._readout.poses, rng, position_std, heading_std)
+        noisy.setflags(write=False)
+        self._observed = noisy[:]  # a view of a read-only base cannot be made writable again
+        return self._observed

@@ -123,30 +123,6 @@ def test_body_batch_follows_bodies_added_later():
         batch.offset(pymunk.Body(1.0, 1.0))
 
 
-def test_body_batch_writes_as_the_properties_and_own_values_change_nothing():
-    # Twin spaces, one set through the batch, the other through pymunk's properties.
-    (ours, pushed, _, _), (theirs, reference, _, _) = moving_pair(), moving_pair()
-    turned, turned_reference = with_kinematic(ours, pushed), with_kinematic(theirs, reference)
-    batch = chipmunk.BodyBatch(ours, RECORD_FIELDS)  # its angles written too
-    angle_at, force_at, torque_at = 0, 4, 6  # in (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-    for step in range(5):
-        force, torque = (1.5 + step, -0.5), -0.25
-        records = batch.read()  # every body's own values, written back unchanged but these
-        at = batch.offset(pushed)
-        records[at + force_at], records[at + force_at + 1] = force
-        records[at + torque_at] = torque
-        records[batch.offset(turned) + angle_at] = 0.1 * step
-        batch.write()
-        reference.force, reference.torque = force, torque
-        turned_reference.angle = 0.1 * step
-        ours.step(0.01)
-        theirs.step(0.01)
-        for body, twin in zip(all_bodies(ours), all_bodies(theirs), strict=True):
-            assert body_state(body) == body_state(twin)
-            assert body.rotation_vector == twin.rotation_vector
-    assert all(body.angular_velocity != 0.0 for body in list(ours.bodies)[:2])
-
-
 def test_body_records_pack_the_fields_in_the_order_the_world_reads_them():
     # hqp_env.world.substeps and drive_state index the records in pymunk.batch's documented
     # packing order; a load is the last three floats of a record read.

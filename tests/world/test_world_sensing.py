@@ -186,6 +186,8 @@ def test_sensing_from_observed_poses_uses_them():
     assert not np.array_equal(from_observed.distances, world.sense(10.0).individual.distances)
     with pytest.raises(ValueError, match="assignment destination is read-only"):
         observed[0, 0] = 1.0
+    with pytest.raises(ValueError, match="cannot set WRITEABLE flag"):
+        observed.setflags(write=True)
 
 
 def test_localisation_noise_is_seeded_and_has_the_requested_spread(square_poses):
