@@ -78,3 +78,18 @@ def test_a_violated_row_becomes_an_equality_for_the_levels_below():
     np.testing.assert_allclose(result.x, [0.0, 3.0], atol=TOL)
     assert result.levels[0].violation == pytest.approx(1.0, abs=TOL)
     assert result.levels[1].iterations == 0  # its closed-form step keeps x1 = 0
+
+
+def test_a_piqp_step_below_a_fixed_direction_narrows_the_null_space_within_bounds():
+    """Level 2's step is rank 1 in two free directions (make test reruns it bounds-checked)."""
+    first = Level(A=np.array([[1.0, 0.0, 0.0]]), b=np.array([0.0]))
+    capped = Level(
+        A=np.array([[0.0, 1.0, 0.0]]),
+        b=np.array([2.0]),
+        C=np.array([[0.0, 1.0, 0.0]]),
+        d=np.array([1.0]),
+    )
+    result = HQPSolver().solve([first, capped])
+    assert result.success
+    np.testing.assert_allclose(result.x, [0.0, 1.0, 0.0], atol=1e-7)
+    assert result.levels[1].iterations > 0  # piqp took the capped step
