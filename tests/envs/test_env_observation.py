@@ -7,7 +7,9 @@ import pytest
 
 from hqp_env import transport_v0
 from hqp_env.envs import TransportEnv
+from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.observation import OBSERVATION_LIMIT
+from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario, builtin_scenario
 from hqp_env.world import Box, Circle
 
@@ -136,3 +138,57 @@ def test_the_features_are_views_of_one_vector_the_observation_is_gathered_from()
     expected = [rows.ravel(), features.team_slots.ravel(), features.goal, [features.stage]]
     bounded = np.clip(np.concatenate(expected), -OBSERVATION_LIMIT, OBSERVATION_LIMIT)
     np.testing.assert_array_equal(observation, bounded.astype(np.float32))
+
+
+def reference_features(core, slots: int) -> np.ndarray:
+    """The feature vector from the module doc's definitions, in numpy (an independent twin)."""
+    simulation = core.simulation
+    scenario, readout = simulation.scenario, simulation.world.readout
+    points = simulation.true_points()
+    x_c, y_c, psi = simulation.navigation.formation_pose(points)
+    rotation_t = np.array([[math.cos(psi), math.sin(psi)], [-math.sin(psi), math.cos(psi)]])
+    v_max, w_max = largest_speeds(scenario.params)
+    desired = scenario.shape - scenario.shape.mean(axis=0)
+    in_frame = (points - (x_c, y_c)) @ rotation_t.T
+    relative = readout.poses[:, 2] - simulation.navigation.reference_heading - psi
+    table = np.column_stack((
+        (in_frame - desired) / ERROR_SCALE,
+        np.cos(relative), np.sin(relative),
+        readout.velocities[:, :2] @ rotation_t.T / v_max,
+        readout.velocities[:, 2] / w_max,
+        core.output.commands / (v_max, w_max),
+        (readout.pin_forces if readout.pin_forces is not None else np.zeros(N)) / FORCE_SCALE,
+    ))  # fmt: skip
+    slot_table = np.zeros((N + 1, slots, 3))
+    readings = simulation.true_readings()
+    for proximity, owners in ((readings.individual, readings.individual.owners),
+                              (readings.team, [N] * len(readings.team))):  # fmt: skip
+        for query in range(N + 1):
+            mine = [k for k in range(len(proximity)) if owners[k] == query]
+            mine.sort(key=lambda k: proximity.distances[k])
+            for rank, k in enumerate(mine[:slots]):
+                nearness = 1.0 - proximity.distances[k] / scenario.sensor_range
+                towards = rotation_t @ -proximity.normals[k] * nearness
+                slot_table[query, rank] = (*towards, nearness)
+    x, y, goal_psi = simulation.target.pose
+    goal = (*(rotation_t @ (x - x_c, y - y_c) / 10.0), math.cos(goal_psi - psi),
+            math.sin(goal_psi - psi))  # fmt: skip
+    stage = 1.0 if simulation.controller.stage.value == "S2" else 0.0
+    return np.concatenate((table.ravel(), slot_table.ravel(), goal, [stage]))
+
+
+def test_the_features_are_the_documented_formulas_near_obstacles():
+    env = TransportEnv(with_obstacle_ahead(), obstacle_slots=2, disturbances="disturbed")
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(60):
+        core = env.core
+        readings = core.simulation.true_readings()
+        if len(readings.individual):
+            np.testing.assert_allclose(
+                core.features().values, reference_features(core, 2), rtol=0, atol=1e-12
+            )
+            checked += 1
+        env.step(rng.uniform(-0.3, 0.3, 2 * N).astype(np.float32))
+    assert checked > 10
