@@ -21,6 +21,7 @@ from typing import Any
 import yaml
 
 from hqp_env.envs.config import ACTION_MODES
+from hqp_env.world.specs import check_count
 
 __all__ = [
     "CONFIG_NAME",
@@ -35,11 +36,6 @@ CONFIG_NAME = "config.json"
 
 RESERVED_ENV_KEYWORDS = ("scenario", "n_robots", "action_mode")
 """Environment keywords with their own option (``--scenario``, ...), not ``--env-kwarg``."""
-
-
-def _check_integer(value: object, name: str, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
 
 
 def _check_fraction(value: object, name: str, *, open_low: bool = True) -> None:
@@ -117,15 +113,15 @@ class TrainConfig:
                 f"env keyword(s) {reserved} have their own options (--scenario, --n-robots, "
                 "--action-mode); do not pass them as --env-kwarg"
             )
-        _check_integer(self.n_robots, "n_robots", 3)
-        _check_integer(self.timesteps, "timesteps", 1)
-        _check_integer(self.n_envs, "n_envs", 1)
-        _check_integer(self.seed, "seed", 0)
-        _check_integer(self.n_steps, "n_steps", 2)
-        _check_integer(self.batch_size, "batch_size", 2)
-        _check_integer(self.n_epochs, "n_epochs", 1)
-        _check_integer(self.eval_episodes, "eval_episodes", 0)
-        _check_integer(self.eval_seed, "eval_seed", 0)
+        check_count(self.n_robots, "n_robots", 3)
+        check_count(self.timesteps, "timesteps", 1)
+        check_count(self.n_envs, "n_envs", 1)
+        check_count(self.seed, "seed", 0)
+        check_count(self.n_steps, "n_steps", 2)
+        check_count(self.batch_size, "batch_size", 2)
+        check_count(self.n_epochs, "n_epochs", 1)
+        check_count(self.eval_episodes, "eval_episodes", 0)
+        check_count(self.eval_seed, "eval_seed", 0)
         if self.batch_size > self.n_steps * self.n_envs:
             raise ValueError(
                 f"batch_size ({self.batch_size}) must be <= n_steps * n_envs "

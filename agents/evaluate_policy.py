@@ -35,6 +35,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from agents.config import load_run_config, parse_env_kwargs
 from agents.envs import make_env, single_thread
 from agents.episodes import EpisodeStats, PolicyMetrics, run_episodes, summarise
+from hqp_env.world.specs import check_count
 
 __all__ = [
     "Evaluation",
@@ -93,10 +94,8 @@ def evaluate_policy(
         ValueError: for fewer than one episode, a negative seed, or spaces that do not
             match the model's.
     """
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_count(episodes, "episodes")
+    check_count(seed, "seed", low=0)
     single_thread()
     mode = env_kwargs.get("action_mode", "residual")
     hqp_mode = mode if mode in _HQP_MODES else "residual"

@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from baselines.runs import RunSpec, execute
 from hqp_env.scenarios import random_scenario
+from hqp_env.world.specs import check_count
 
 __all__ = [
     "MC_METRICS",
@@ -111,8 +112,7 @@ def monte_carlo(
     Raises:
         ValueError: for a count below 1 or an unknown controller.
     """
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise ValueError(f"the Monte Carlo count must be an integer >= 1, got {count!r}")
+    check_count(count, "the Monte Carlo count")
     seeds = list(range(seed_start, seed_start + count))
     runs: dict[str, list[dict[str, Any]]] = {name: [] for name in controllers}
     bar = tqdm(total=count * len(controllers), desc="monte carlo", disable=not progress)

@@ -11,7 +11,6 @@ keywords into them and names any keyword it does not know.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from inspect import signature
@@ -24,7 +23,7 @@ from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.reward import RewardWeights
 from hqp_env.params import ControllerParams
 from hqp_env.world import RobotSpec, World
-from hqp_env.world.specs import check_positive
+from hqp_env.world.specs import check_count, check_positive
 
 __all__ = [
     "ACTION_MODES",
@@ -153,9 +152,7 @@ class EpisodeConfig:
             value = getattr(self, name)
             if name == "n_robots" and value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-            object.__setattr__(self, name, int(value))
+            object.__setattr__(self, name, check_count(value, name, low))
         object.__setattr__(self, "dt", check_positive(self.dt, "dt", unit="s"))
         if self.time_limit is not None:
             limit = check_positive(self.time_limit, "time_limit", unit="s")

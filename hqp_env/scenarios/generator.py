@@ -27,7 +27,6 @@ obstacle before its safety distance c is reached.
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
@@ -39,7 +38,7 @@ from hqp_env.tasks import NavigationTask
 from hqp_env.world.obstacles import Box, Circle, Obstacle
 from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec
-from hqp_env.world.specs import check_positive
+from hqp_env.world.specs import check_count, check_positive
 
 __all__ = ["random_scenario"]
 
@@ -49,12 +48,6 @@ _ATTEMPTS = 1000
 #: teams, so obstacles are sensed before the team safety distance is reached.
 SENSOR_RANGE = 3.0
 SENSOR_MARGIN = 1.0
-
-
-def _count(value: object, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 def _interval(value: tuple[float, float], name: str) -> tuple[float, float]:
@@ -94,11 +87,11 @@ def random_scenario(
     Raises:
         ValueError: for arguments out of range.
     """
-    seed = _count(seed, "seed", 0)
+    seed = check_count(seed, "seed", 0)
     rng = np.random.default_rng(seed)
-    n = _count(int(rng.integers(3, 7)) if n_robots is None else n_robots, "n_robots", 3)
+    n = check_count(int(rng.integers(3, 7)) if n_robots is None else n_robots, "n_robots", 3)
     count = int(rng.integers(1, 5)) if n_obstacles is None else n_obstacles
-    count = _count(count, "n_obstacles", 0)
+    count = check_count(count, "n_obstacles", 0)
     radius_range = _interval(team_radius, "team_radius")
     distance_range = _interval(goal_distance, "goal_distance")
     for name, value in (("perturbation", perturbation), ("corridor_margin", corridor_margin)):

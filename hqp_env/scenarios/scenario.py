@@ -47,7 +47,7 @@ from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
 from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec
-from hqp_env.world.specs import check_positive
+from hqp_env.world.specs import check_count, check_positive
 
 __all__ = ["FORMING_TIME", "NOMINAL_SPEED", "NOMINAL_TURN_RATE", "Noise", "Scenario"]
 
@@ -228,10 +228,7 @@ class Scenario:
         if not isinstance(self.payload_mounted, (bool, np.bool_)):
             raise ValueError(f"payload_mounted must be true or false, got {self.payload_mounted!r}")
         self._set("payload_mounted", bool(self.payload_mounted))
-        seed = self.seed
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-        self._set("seed", int(seed))
+        self._set("seed", check_count(self.seed, "seed", low=0))
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         self._set("controller", _controller_overrides(self.controller))

@@ -10,6 +10,18 @@ from typing import Any
 __all__ = ["check_positive", "check_spec_fields"]
 
 
+def check_count(value: object, name: str, low: int = 1, hint: str = "") -> int:
+    """``value`` as an int, if it is an integer >= ``low`` (a bool is not one here).
+
+    Raises:
+        ValueError: "<name> must be an integer >= <low> (<hint>), got ..." otherwise.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        remedy = f" ({hint})" if hint else ""
+        raise ValueError(f"{name} must be an integer >= {low}{remedy}, got {value!r}")
+    return int(value)
+
+
 def check_positive(
     value: object,
     name: str,

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Sequence
 
 import numpy as np
@@ -42,19 +41,13 @@ from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.readouts import Contacts, Readout, SensorReadings
 from hqp_env.world.robots import RobotSpec, WheelDrive
 from hqp_env.world.sensing import ObstacleSensor, noisy_poses
-from hqp_env.world.specs import check_positive
+from hqp_env.world.specs import check_count, check_positive
 from hqp_env.world.wheels import WheelModel
 
 __all__ = ["MAX_PIN_GAP", "World"]
 
 #: Farthest a pin hole may be from its robot's offset point when mounting [m] (*ours*).
 MAX_PIN_GAP = 0.1
-
-
-def _count(value: int, name: str, hint: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise ValueError(f"{name} must be an integer >= 1 ({hint}), got {value!r}")
-    return int(value)
 
 
 def _pose_array(poses: ArrayLike, name: str, n: int | None) -> np.ndarray:
@@ -118,7 +111,7 @@ class World:
         self._params = params if params is not None else ControllerParams()
         self._payload_spec = payload if payload is not None else PayloadSpec()
         self._dt = check_positive(dt, "dt", unit="s", hint="give the control period, e.g. 0.05")
-        self._substeps = _count(substeps, "substeps", "physics steps per control period")
+        self._substeps = check_count(substeps, "substeps", hint="physics steps per control period")
         self._substep = self._dt / self._substeps
         self._obstacles = tuple(obstacles)
         slop = check_positive(collision_slop, "collision_slop", zero_allowed=True, unit="m")
@@ -127,7 +120,8 @@ class World:
         )
 
         self._space = pymunk.Space(threaded=False)
-        self._space.iterations = _count(iterations, "iterations", "solver passes per substep")
+        passes = check_count(iterations, "iterations", hint="solver passes per substep")
+        self._space.iterations = passes
         self._space.collision_slop = slop
         spec = robot if robot is not None else RobotSpec()
         self._drive = WheelDrive(
