@@ -22,7 +22,8 @@ demo: $(VENV)/.core
 # The compiled kernels' tests run a second time with numba's bounds checks (their own cache):
 # an index out of an array's bounds raises there instead of writing past it.
 KERNEL_TESTS := tests/world tests/test_controller.py tests/test_hqp_known.py \
-	tests/test_hqp_properties.py tests/test_hqp_descent.py tests/envs/test_env_fuzz.py
+	tests/test_hqp_properties.py tests/test_hqp_descent.py tests/envs/test_env_fuzz.py \
+	tests/envs/test_env_observation.py
 
 test: $(VENV)/.dev
 	$(PY) -m ruff check .

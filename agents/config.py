@@ -113,15 +113,18 @@ class TrainConfig:
                 f"env keyword(s) {reserved} have their own options (--scenario, --n-robots, "
                 "--action-mode); do not pass them as --env-kwarg"
             )
-        check_count(self.n_robots, "n_robots", 3)
-        check_count(self.timesteps, "timesteps", 1)
-        check_count(self.n_envs, "n_envs", 1)
-        check_count(self.seed, "seed", 0)
-        check_count(self.n_steps, "n_steps", 2)
-        check_count(self.batch_size, "batch_size", 2)
-        check_count(self.n_epochs, "n_epochs", 1)
-        check_count(self.eval_episodes, "eval_episodes", 0)
-        check_count(self.eval_seed, "eval_seed", 0)
+        for name, low in (
+            ("n_robots", 3),
+            ("timesteps", 1),
+            ("n_envs", 1),
+            ("seed", 0),
+            ("n_steps", 2),
+            ("batch_size", 2),
+            ("n_epochs", 1),
+            ("eval_episodes", 0),
+            ("eval_seed", 0),
+        ):
+            object.__setattr__(self, name, check_count(getattr(self, name), name, low))
         if self.batch_size > self.n_steps * self.n_envs:
             raise ValueError(
                 f"batch_size ({self.batch_size}) must be <= n_steps * n_envs "

@@ -94,8 +94,8 @@ def evaluate_policy(
         ValueError: for fewer than one episode, a negative seed, or spaces that do not
             match the model's.
     """
-    check_count(episodes, "episodes")
-    check_count(seed, "seed", low=0)
+    episodes = check_count(episodes, "episodes")
+    seed = check_count(seed, "seed", low=0)
     single_thread()
     mode = env_kwargs.get("action_mode", "residual")
     hqp_mode = mode if mode in _HQP_MODES else "residual"

@@ -58,6 +58,7 @@ from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.simulation import Target, TransportSimulation
 from hqp_env.world import RobotSpec, World
 from hqp_env.world.layers import Layer
+from hqp_env.world.specs import check_count
 
 __all__ = ["MIN_HEIGHT", "MIN_WIDTH", "TransportRenderer"]
 
@@ -107,8 +108,8 @@ class TransportRenderer:
         margin: float = 0.5,
         trail_length: int = 2000,
     ) -> None:
-        self.width = _integer(width, "width", MIN_WIDTH, "pixels")
-        self.height = _integer(height, "height", MIN_HEIGHT, "pixels")
+        self.width = check_count(width, "width", MIN_WIDTH, unit="pixels")
+        self.height = check_count(height, "height", MIN_HEIGHT, unit="pixels")
         if error_limit is not None and not (_finite_real(error_limit) and error_limit > 0):
             raise ValueError(
                 f"error_limit must be a finite number of metres > 0 (the edge error drawn red), "
@@ -116,7 +117,7 @@ class TransportRenderer:
             )
         if not (_finite_real(margin) and margin >= 0):
             raise ValueError(f"margin must be a finite number of metres >= 0, got {margin!r}")
-        trail_length = _integer(trail_length, "trail_length", 2, "points")
+        trail_length = check_count(trail_length, "trail_length", 2, unit="points")
         self.robot = robot if robot is not None else RobotSpec()
         self._error_limit = error_limit
         self._margin = float(margin)
@@ -289,9 +290,3 @@ def _world_pixels(length: float, viewport: Viewport) -> int:
 
 def _finite_real(value: object) -> bool:
     return not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(value)
-
-
-def _integer(value: object, name: str, smallest: int, unit: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < smallest:
-        raise ValueError(f"{name} must be an integer number of {unit} >= {smallest}, got {value!r}")
-    return int(value)

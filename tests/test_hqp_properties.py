@@ -214,3 +214,38 @@ def test_a_solver_reused_across_problems_of_one_shape_gives_each_its_own_result(
     for levels, result, values in solved:
         np.testing.assert_equal(result_values(result), values)
         np.testing.assert_equal(result_values(HQPSolver().solve(levels, G, h)), values)
+
+
+def test_a_solve_started_within_a_solve_keeps_both_exact():
+    """A backend that solves another problem of the same shape on the same solver, mid-solve."""
+    rng = np.random.default_rng(2)
+    template, G, h = random_problem(rng, 4, 3)
+
+    def draw() -> list[Level]:
+        return [
+            Level(
+                rng.standard_normal(level.A.shape),
+                3.0 * rng.standard_normal(level.b.shape),
+                None if level.C is None else rng.standard_normal(level.C.shape),
+                None if level.d is None else rng.uniform(-1.0, 1.0, level.d.shape),
+            )
+            for level in template
+        ]
+
+    class NestingBackend(PiqpBackend):
+        def solve(self, *qp):
+            if self.pending is not None:
+                inner, self.pending = self.pending, None
+                self.inner_results.append((inner, solver.solve(inner, G, h)))
+            return super().solve(*qp)
+
+    backend = NestingBackend()
+    backend.inner_results = []
+    solver = HQPSolver(backend)
+    for _ in range(10):
+        levels, backend.pending = draw(), draw()
+        result = solver.solve(levels, G, h)
+        np.testing.assert_array_equal(result.x, HQPSolver().solve(levels, G, h).x)
+    assert backend.inner_results  # some solves called piqp, and nested one
+    for inner, result in backend.inner_results:
+        np.testing.assert_array_equal(result.x, HQPSolver().solve(inner, G, h).x)

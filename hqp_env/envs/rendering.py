@@ -6,12 +6,12 @@ environments work without a display until something is rendered).
 
 from __future__ import annotations
 
-import numbers
 from typing import Any
 
 import numpy as np
 
 from hqp_env.simulation import TransportSimulation
+from hqp_env.world.specs import check_count
 
 __all__ = ["RENDER_FPS", "RENDER_MODES", "EnvRenderer", "instance_metadata"]
 
@@ -35,10 +35,7 @@ def _check_size(width: object, height: object) -> None:
         ("render_width", width, MIN_WIDTH),
         ("render_height", height, MIN_HEIGHT),
     ):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < smallest:
-            raise ValueError(
-                f"{name} must be an integer number of pixels >= {smallest}, got {value!r}"
-            )
+        check_count(value, name, smallest, unit="pixels")
 
 
 class EnvRenderer:

@@ -144,6 +144,9 @@ class _Descent:
 class HQPSolver:
     """Solves hierarchical QPs; keeps piqp set up across calls whose shapes repeat.
 
+    One solver is for one thread: its piqp solvers and workspaces are shared by its solves
+    (a solve started within another, of the same solver, is safe).
+
     Args:
         backend: the piqp adapter (a new one by default); its ``solve_seconds`` tells the time
             spent inside piqp.
@@ -194,7 +197,7 @@ class HQPSolver:
                 C_parts.append(C.ravel())
                 d_parts.append(d)
         problem = A_parts + b_parts + C_parts + d_parts
-        return self._descend(self._loaded(tuple(key), levels, problem), levels, G, h)
+        return self._solve_loaded(tuple(key), levels, problem, G, h)
 
     def _solve_stacked(
         self,
@@ -210,19 +213,30 @@ class HQPSolver:
         what :meth:`solve` would build, (n_x, the rows of G, each level's rows of A and of C,
         -1 for an absent pair) and the flattened A's, b's, C's (G first) and d's (h first).
         """
-        return self._descend(self._loaded(key, levels, problem), levels, G, h)
+        return self._solve_loaded(key, levels, problem, G, h)
 
-    def _loaded(
-        self, key: tuple[int, ...], levels: tuple[Level, ...], problem: list[np.ndarray]
-    ) -> _Descent:
-        """The descent of ``key`` = (n_x, hard rows, each level's A and C rows), loaded."""
-        descent = self._descents.get(key)
+    def _solve_loaded(
+        self,
+        key: tuple[int, ...],
+        levels: tuple[Level, ...],
+        problem: list[np.ndarray],
+        G: np.ndarray | None,
+        h: np.ndarray | None,
+    ) -> HQPResult:
+        """Solve in the workspace of ``key`` = (n_x, hard rows, each level's A and C rows).
+
+        The workspace is taken out of the cache while it is in use, so that a solve started
+        meanwhile (from a backend, say) gets its own instead of overwriting it.
+        """
+        descent = self._descents.pop(key, None)
         if descent is None:
             descent = _Descent(levels, key[1], key[0])
+        descent.load(problem)
+        try:
+            return self._descend(descent, levels, G, h)
+        finally:
             if len(self._descents) < _MAX_CACHED_SHAPES:
                 self._descents[key] = descent
-        descent.load(problem)
-        return descent
 
     def _descend(
         self,

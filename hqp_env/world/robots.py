@@ -325,7 +325,10 @@ class WheelDrive:
         if not table.size:  # bodies were added since the last state
             self._lay_out_state()
             table = self._read_state(rim_speeds)
-        table.setflags(write=False)  # a new table per call: every view of it is read-only
+        # numba's array does not own its memory, so numpy would let a view of it be made
+        # writable again; a copy that owns its memory, read-only, makes every view read-only.
+        table = table.copy()
+        table.setflags(write=False)
         rows = len(self.bodies) * ROW
         robots = table[:rows].reshape(-1, ROW)
         carried = self._carried is not None

@@ -7,18 +7,20 @@ import numbers
 from dataclasses import fields
 from typing import Any
 
-__all__ = ["check_positive", "check_spec_fields"]
+__all__ = ["check_count", "check_positive", "check_spec_fields"]
 
 
-def check_count(value: object, name: str, low: int = 1, hint: str = "") -> int:
+def check_count(value: object, name: str, low: int = 1, *, unit: str = "", hint: str = "") -> int:
     """``value`` as an int, if it is an integer >= ``low`` (a bool is not one here).
 
     Raises:
-        ValueError: "<name> must be an integer >= <low> (<hint>), got ..." otherwise.
+        ValueError: "<name> must be an integer >= <low> (<hint>), got ..." otherwise, or
+            "<name> must be an integer number of <unit> >= <low> ..." with a unit.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        kind = f"an integer number of {unit}" if unit else "an integer"
         remedy = f" ({hint})" if hint else ""
-        raise ValueError(f"{name} must be an integer >= {low}{remedy}, got {value!r}")
+        raise ValueError(f"{name} must be {kind} >= {low}{remedy}, got {value!r}")
     return int(value)
 
 

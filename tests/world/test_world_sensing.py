@@ -280,3 +280,12 @@ def test_points_on_or_next_to_an_edge_read_the_edge_normal():
     np.testing.assert_array_equal(reading.normals[:2], [[1.0, 0.0], [1.0, 0.0]])
     np.testing.assert_allclose(reading.points[0], (right, y[0]), atol=1e-15)
     np.testing.assert_allclose(reading.normals[2], (0.0, 1.0), atol=1e-15)
+
+
+def test_the_readout_arrays_cannot_be_made_writable_again():
+    """World.sense trusts the readout's poses: nothing may write into them."""
+    world = World([(0.0, 0.0, 0.0), (0.0, 1.0, 0.0)])
+    readout = world.step(np.zeros((2, 2)))
+    for array in (readout.poses, readout.velocities, readout.lateral_slip, readout.wheel_slip):
+        with pytest.raises(ValueError, match="cannot set WRITEABLE flag"):
+            array.setflags(write=True)
