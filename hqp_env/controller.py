@@ -44,6 +44,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from hqp_env.control_rows import INVALID_OWNER, NO_OWNERS, level_rows, step_rows
+from hqp_env.frozen import unchecked
 from hqp_env.hqp import HQPResult, HQPSolver, HQPStatus, Level
 from hqp_env.kinematics import OffsetKinematics
 from hqp_env.params import ControllerParams
@@ -346,10 +347,8 @@ class TransportController:
     ) -> ControlOutput:
         solved = result.status is HQPStatus.SOLVED
         commands = result.x.reshape(self.n, 2).copy() if solved else np.zeros((self.n, 2))
-        # The fields straight into the frozen instance's __dict__: a third of the cost of
-        # the dataclass __init__ and its object.__setattr__ calls, in every control period.
-        output = object.__new__(ControlOutput)
-        vars(output).update(
+        return unchecked(
+            ControlOutput,
             commands=commands,
             stage=self.stage,
             formation_error=error_norm,
@@ -357,7 +356,6 @@ class TransportController:
             fallback=not solved,
             levels=levels,
         )
-        return output
 
     def _switch_stage(self, error_norm: float) -> None:
         if self.stage is Stage.FORMING and error_norm < self.params.carry_threshold:

@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hqp_env.frozen import unchecked
 from hqp_env.hqp.problem import Level
 
 __all__ = ["ACTIVE_TOL", "HQPResult", "HQPStatus", "LevelReport", "SolveTrace"]
@@ -123,20 +124,15 @@ def solve_trace(
 
 
 def solved_result(x: np.ndarray, minimum_norm_iterations: int, trace: SolveTrace) -> HQPResult:
-    """``HQPResult(x, SOLVED, minimum_norm_iterations, trace=trace)``, in a control period.
-
-    The fields go straight into the frozen instance's __dict__, at a fraction of the cost of
-    the dataclass __init__ and its object.__setattr__ calls.
-    """
-    result = object.__new__(HQPResult)
-    vars(result).update(
+    """``HQPResult(x, SOLVED, minimum_norm_iterations, trace=trace)``, in a control period."""
+    return unchecked(
+        HQPResult,
         x=x,
         status=HQPStatus.SOLVED,
         minimum_norm_iterations=minimum_norm_iterations,
         message="",
         trace=trace,
     )
-    return result
 
 
 #: A row within this of its bound is reported active.

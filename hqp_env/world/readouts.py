@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from hqp_env.frozen import unchecked
 from hqp_env.tasks.obstacles import Proximity
 
 __all__ = ["Contacts", "Readout", "SensorReadings"]
@@ -83,12 +84,9 @@ class Readout:
         """A readout of arrays that are all read-only already (the world's, every period).
 
         The same instance as ``Readout(**fields)``, without the frozen dataclass's
-        ``object.__setattr__`` calls and the flag changes: the fields go straight into the
-        instance's ``__dict__``, where the dataclass keeps them.
+        ``object.__setattr__`` calls and the flag changes (:func:`hqp_env.frozen.unchecked`).
         """
-        readout = object.__new__(cls)
-        vars(readout).update(fields)
-        return readout
+        return unchecked(cls, **fields)
 
 
 def _freeze(readout: Readout) -> None:
