@@ -24,6 +24,8 @@ import numba
 import numpy as np
 from numba import types
 
+from hqp_env.kernel_types import IN1, IN2, INDEX1, INDEX2, OUT1, OUT2
+
 __all__ = [
     "COINCIDENT_DISTANCE",
     "INVALID_OWNER",
@@ -47,12 +49,6 @@ INVALID_OWNER = -2.0
 #: The heading row of J_n is zero where |S|² is below this [m²] (the heading is undefined).
 _HEADING_DEFINED = 1e-18
 
-_IN1 = types.Array(types.float64, 1, "A", readonly=True)
-_IN2 = types.Array(types.float64, 2, "A", readonly=True)
-_INDEX1 = types.Array(types.intp, 1, "A", readonly=True)
-_INDEX2 = types.Array(types.intp, 2, "A", readonly=True)
-_OUT1 = types.Array(types.float64, 1, "C")
-_OUT2 = types.Array(types.float64, 2, "C")
 _F = types.float64
 
 
@@ -65,7 +61,7 @@ def _kernel(signature: types.Type) -> Callable[[Callable[..., object]], Callable
     return numba.njit(signature, cache=True)
 
 
-@_kernel(types.void(_IN2, _F, _OUT2, _OUT2))
+@_kernel(types.void(IN2, _F, OUT2, OUT2))
 def offset_kinematics(poses, offset_length, points, jx):
     """Offset points p_i = (x_i + l cos θ_i, y_i + l sin θ_i) [m] and J_x = blockdiag(B(θ_i)).
 
@@ -87,7 +83,7 @@ def offset_kinematics(poses, offset_length, points, jx):
             jx[k + 1, k + 1] = offset_length * c
 
 
-@_kernel(_F(_IN2, _INDEX2, _IN1, _OUT2, _OUT1))
+@_kernel(_F(IN2, INDEX2, IN1, OUT2, OUT1))
 def formation_rows(points, edges, desired, jacobian, error):
     """Inter-distance errors e = d - d* [m] and, unless it has no rows, J_f; returns ||e||.
 
@@ -121,7 +117,7 @@ def _wrap(angle):
     return math.pi - (math.pi - angle) % (2.0 * math.pi)
 
 
-@_kernel(types.void(_IN2, _IN1, _F, _IN1, _OUT2, _OUT1))
+@_kernel(types.void(IN2, IN1, _F, IN1, OUT2, OUT1))
 def navigation_rows(points, weights, reference_heading, goal, jacobian, error):
     """Navigation error e = (p_c - p_d, wrap(θ_c - θ_0 - ψ_d)) and, unless it has no rows, J_n.
 
@@ -152,7 +148,7 @@ def navigation_rows(points, weights, reference_heading, goal, jacobian, error):
             jacobian[2, 2 * i + 1] = weights[i] * (sx / s_sq)
 
 
-@_kernel(types.boolean(_IN2, _INDEX1, _IN1, _F, _F, _OUT2, _OUT1))
+@_kernel(types.boolean(IN2, INDEX1, IN1, _F, _F, OUT2, OUT1))
 def avoidance_rows(normals, owners, distances, gain, safety_distance, rows, bounds):
     """Avoidance rows C ṗ <= d of readings; returns False if an owner is not a robot index.
 
@@ -180,7 +176,7 @@ def avoidance_rows(normals, owners, distances, gain, safety_distance, rows, boun
     return True
 
 
-@_kernel(types.void(_IN2, _IN2, _OUT2))
+@_kernel(types.void(IN2, IN2, OUT2))
 def times_offset_jacobian(matrix, jx, product):
     """The product M J_x for the block-diagonal J_x (2n, 2n): rows in command space.
 
@@ -194,9 +190,7 @@ def times_offset_jacobian(matrix, jx, product):
             product[r, k + 1] = a * jx[k, k + 1] + b * jx[k + 1, k + 1]
 
 
-@_kernel(
-    types.boolean(_IN2, _IN1, _IN1, _IN2, _IN2, _INDEX1, _IN1, _F, _F, _OUT2, _OUT1, _OUT2, _OUT1)
-)
+@_kernel(types.boolean(IN2, IN1, IN1, IN2, IN2, INDEX1, IN1, _F, _F, OUT2, OUT1, OUT2, OUT1))
 def level_rows(
     jacobian, error, negated_gains, jx, normals, owners, distances, gain, safety_distance,
     A, b, C, d,
@@ -231,9 +225,9 @@ def _finite_state(poses, goal):
 
 @_kernel(
     _F(
-        _IN2, _IN1, _IN2, _INDEX1, _IN1, _IN2, _IN1,
-        _INDEX2, _IN1, _IN1, _F, _F, _IN1, _IN1, _F, _F, _F, _F,
-        _OUT2, _OUT1,
+        IN2, IN1, IN2, INDEX1, IN1, IN2, IN1,
+        INDEX2, IN1, IN1, _F, _F, IN1, IN1, _F, _F, _F, _F,
+        OUT2, OUT1,
     )
 )  # fmt: skip
 def step_rows(

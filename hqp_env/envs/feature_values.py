@@ -11,6 +11,8 @@ import math
 import numba
 import numpy as np
 
+from hqp_env.kernel_types import IN1, IN2, INDEX1, OUT1, OUT2
+
 __all__ = ["fill_values"]
 
 
@@ -46,27 +48,25 @@ def _fill_slots(distances, normals, owners, to_frame, sensor_range, slots, start
         values[at + 2] = nearness
 
 
-_IN1 = numba.types.Array(numba.float64, 1, "A", readonly=True)
-_IN2 = numba.types.Array(numba.float64, 2, "A", readonly=True)
 _SIGNATURE = numba.types.void(
-    _IN2,  # points
-    _IN1,  # pose
-    _IN2,  # poses
-    _IN2,  # velocities
-    _IN2,  # commands
-    _IN1,  # pins
-    _IN2,  # desired
-    _IN1,  # units
-    _IN1,  # robot_distances
-    _IN2,  # robot_normals
-    numba.types.Array(numba.intp, 1, "A", readonly=True),  # robot_owners
-    _IN1,  # team_distances
-    _IN2,  # team_normals
-    _IN1,  # target
+    IN2,  # points
+    IN1,  # pose
+    IN2,  # poses
+    IN2,  # velocities
+    IN2,  # commands
+    IN1,  # pins
+    IN2,  # desired
+    IN1,  # units
+    IN1,  # robot_distances
+    IN2,  # robot_normals
+    INDEX1,  # robot_owners
+    IN1,  # team_distances
+    IN2,  # team_normals
+    IN1,  # target
     numba.float64,  # stage
     numba.intp,  # slots
-    numba.types.Array(numba.float64, 1, "C"),  # values
-    numba.types.Array(numba.float64, 2, "C"),  # positions
+    OUT1,  # values
+    OUT2,  # positions
 )
 
 

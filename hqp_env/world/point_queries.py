@@ -28,6 +28,8 @@ import math
 
 import numba
 
+from hqp_env.kernel_types import IN2, INDEX2, OUT2, OUT_INDEX1
+
 __all__ = ["CIRCLE", "NORMAL_EPSILON", "POLYGON", "read_table"]
 
 #: Part kinds in the first column of the parts table.
@@ -79,18 +81,8 @@ def _polygon(x, y, vertices, normals, first, count):
     return signed, px, py, nx, ny
 
 
-_IN2 = numba.types.Array(numba.float64, 2, "A", readonly=True)
-_PARTS = numba.types.Array(numba.int64, 2, "A", readonly=True)
 _SIGNATURE = numba.types.UniTuple(numba.intp, 2)(
-    _IN2,
-    numba.float64,
-    _PARTS,
-    _IN2,
-    _IN2,
-    _IN2,
-    _IN2,
-    numba.types.Array(numba.intp, 1, "C"),
-    numba.types.Array(numba.float64, 2, "C"),
+    IN2, numba.float64, INDEX2, IN2, IN2, IN2, IN2, OUT_INDEX1, OUT2
 )
 
 
@@ -103,14 +95,14 @@ def read_table(points, sensor_range, parts, boxes, circles, vertices, normals, o
             in order) is queried after them.
         sensor_range: keep readings with d_o < this [m] (may be inf).
         parts: per part (kind, index, vertex count, obstacle), grouped by obstacle in
-            increasing order, (p, 4) int64; index is the circle's row or the polygon's first
+            increasing order, (p, 4) intp; index is the circle's row or the polygon's first
             vertex.
         boxes: per part its bounding box (left, bottom, right, top) widened by at least the
             sensor range [m], (p, 4).
         circles: per circle (c_x, c_y, r) [m], (k, 3).
         vertices: the polygons' vertices [m], counter-clockwise, (v, 2).
         normals: their edges' outward unit normals (edge i ends at vertex i), (v, 2).
-        owners: output, the query point index of each reading, (r,) int64.
+        owners: output, the query point index of each reading, (r,) intp.
         readings: output rows (d_o, p_o x, p_o y, n_o x, n_o y), (r, 5); r must be at least
             (n + 1) × (number of obstacles).
 

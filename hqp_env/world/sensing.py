@@ -21,6 +21,7 @@ import math
 import numpy as np
 import pymunk
 
+from hqp_env.frozen import unchecked
 from hqp_env.tasks.obstacles import Proximity
 from hqp_env.world.point_queries import CIRCLE, POLYGON, read_table
 from hqp_env.world.readouts import SensorReadings
@@ -57,7 +58,7 @@ class ObstacleSensor:
                 vertices += corners
             box = shape.bb
             boxes.append((box.left, box.bottom, box.right, box.top))
-        self._parts = np.array(parts, dtype=np.int64).reshape(-1, 4)
+        self._parts = np.array(parts, dtype=np.intp).reshape(-1, 4)
         self._boxes = np.array(boxes, dtype=float).reshape(-1, 4)
         self._circles = np.array(circles, dtype=float).reshape(-1, 3)
         self._vertices = np.array(vertices, dtype=float).reshape(-1, 2)
@@ -131,9 +132,8 @@ def _proximity(table: np.ndarray, owners: np.ndarray | None) -> Proximity:
     """Readings (d_o, p_o, n_o) per row of a table, as a Proximity.
 
     Proximity's own checks cost more than the queries of a whole control period; the
-    sensor's arrays are consistent by construction and finite as the query points are. The
-    fields go straight into the instance's ``__dict__``, where the frozen dataclass keeps
-    them, at half the cost of four ``object.__setattr__`` calls.
+    sensor's arrays are consistent by construction and finite as the query points are
+    (:func:`hqp_env.frozen.unchecked`).
 
     Args:
         table: readings from finite query points, shape (m, 5).
@@ -141,11 +141,9 @@ def _proximity(table: np.ndarray, owners: np.ndarray | None) -> Proximity:
     """
     if not table.shape[0]:
         return _NO_READINGS[owners is not None]
-    proximity = object.__new__(Proximity)
-    vars(proximity).update(
-        points=table[:, 1:3], distances=table[:, 0], normals=table[:, 3:5], owners=owners
+    return unchecked(
+        Proximity, points=table[:, 1:3], distances=table[:, 0], normals=table[:, 3:5], owners=owners
     )
-    return proximity
 
 
 _NO_READINGS = {True: Proximity.empty(with_owners=True), False: Proximity.empty(with_owners=False)}
