@@ -1,19 +1,24 @@
-"""The settings of a residual PPO run, checked once, and their ``config.json``.
+"""The settings of a PPO run: the YAML hyperparameters, the command line over them, ``config.json``.
 
-:class:`TrainConfig` holds every setting of :mod:`agents.train_ppo`: the environment (id,
-scenario, robot count, action mode, any other keyword), the PPO hyperparameters (exactly the
-``stable_baselines3.PPO`` arguments of the same names), the run's size and seed, and the
-evaluation at the end. :func:`parse_env_kwargs` reads the repeated ``--env-kwarg key=value``
-options, each value a YAML scalar or flow sequence (``0.3``, ``true``, ``null``,
-``[0.5, 1.0]``, ``sim2``).
+:class:`TrainConfig` holds every setting of :mod:`agents.train_ppo`. :func:`resolve_config`
+builds one from the tracked hyperparameter file (``agents/hyperparams/ppo.yml``, rl-zoo3's
+conventions, keyed by env id and then by action mode where the settings differ) with the
+command line's options over it. :func:`parse_env_kwargs` reads the repeated
+``--env-kwarg key=value`` options, each value a YAML scalar, sequence or mapping.
+
+Seeds, fixed so that training, model selection and the reported evaluation never share an
+episode: training env i of a run of seed k starts from ``reset(seed=k + i)`` (k small, i <
+n_envs); the EvalCallback's episodes start from :data:`VALIDATION_SEED` every time; the
+reported evaluations start from :data:`TEST_SEED`.
 """
 
 from __future__ import annotations
 
+import copy
+import inspect
 import json
-import math
-import numbers
-from collections.abc import Iterable
+import re
+from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -25,167 +30,176 @@ from hqp_env.world.specs import check_count
 
 __all__ = [
     "CONFIG_NAME",
-    "RESERVED_ENV_KEYWORDS",
+    "HYPERPARAMS_PATH",
+    "TEST_SEED",
+    "VALIDATION_SEED",
     "TrainConfig",
+    "hyperparameters",
     "load_run_config",
+    "normalization_path",
     "parse_env_kwargs",
+    "resolve_config",
 ]
 
 CONFIG_NAME = "config.json"
 """File name of a run's settings, beside its ``model.zip``."""
+HYPERPARAMS_PATH = Path(__file__).with_name("hyperparams") / "ppo.yml"
+"""The tracked hyperparameter file."""
+VALIDATION_SEED = 10_000
+"""First reset seed of the EvalCallback's episodes (model selection), the same every time."""
+TEST_SEED = 100_000
+"""First reset seed of the reported evaluations, disjoint from training and validation."""
+MAX_TRAINING_SEED = VALIDATION_SEED // 2
+"""Training seeds k + i stay below this, clear of the validation and test seeds."""
 
-RESERVED_ENV_KEYWORDS = ("scenario", "n_robots", "action_mode")
-"""Environment keywords with their own option (``--scenario``, ...), not ``--env-kwarg``."""
+_CHECKPOINT = re.compile(r"^(?P<prefix>.+)_(?P<steps>\d+)_steps\.zip$")
+_RUN_KEYS = {
+    "n_envs",
+    "n_timesteps",
+    "policy",
+    "normalize",
+    "env_kwargs",
+    "zero_head",
+    "warmup_steps",
+    "action_modes",
+}
+_NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
 
 
-def _check_fraction(value: object, name: str, *, open_low: bool = True) -> None:
-    valid = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    low_ok = valid and (value > 0 if open_low else value >= 0)
-    if not (valid and math.isfinite(value) and low_ok and value <= 1):
-        bounds = "(0, 1]" if open_low else "[0, 1]"
-        raise ValueError(f"{name} must be a number in {bounds}, got {value!r}")
+def _ppo_parameters() -> set[str]:
+    from stable_baselines3 import PPO  # the rl extra; imported where it is needed
+
+    return set(inspect.signature(PPO.__init__).parameters) - {"self", "policy", "env", "seed"}
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """Every setting of a residual PPO training run.
+    """Every setting of a PPO training run (see ``agents/hyperparams/ppo.yml``).
 
     Attributes:
-        env_id: a registered id (``hqp_env/Transport-v0``, ``hqp_env/TransportDisturbed-v0``,
-            ``hqp_env/TransportMission-v0``).
-        scenario: built-in name, ``"random"`` (a new random scenario per episode) or a file.
-        n_robots: robot count of ``scenario="random"`` (>= 3); not passed to the
-            environment for other scenarios, which have their own count.
+        env_id: a registered id, e.g. ``hqp_env/TransportMiscalibrated-v0``.
         action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
-        env_kwargs: any other keyword of :class:`~hqp_env.envs.TransportEnv`.
-        timesteps: environment steps of training, summed over the envs (>= 1).
-        n_envs: parallel environments (subprocesses when > 1).
-        seed: seed of PPO (torch, numpy) and of env i's first reset (seed + i).
+        env_kwargs: every other keyword of ``gym.make(env_id, ...)``.
+        timesteps: training env steps, summed over the envs (>= 1).
+        n_envs: parallel environments (a ``SubprocVecEnv`` when > 1).
+        seed: seed of PPO (torch, numpy) and of env i's first reset (seed + i), in
+            [0, 5000 - n_envs].
         out: output folder of the run.
-        log_std_init: initial log standard deviation of the Gaussian policy (SB3's default
-            is 0, a standard deviation of 1: a full-scale random residual).
-        learning_rate: Adam step size.
-        n_steps: steps per env per rollout.
-        batch_size: minibatch size (<= n_steps * n_envs).
-        n_epochs: optimisation epochs per rollout.
-        gamma: discount factor per control period.
-        gae_lambda: GAE λ.
-        clip_range: PPO clip range.
-        ent_coef: entropy bonus coefficient.
-        net_arch: hidden layer sizes of the policy and the value network.
-        eval_episodes: episodes of the evaluation at the end (0: none).
-        eval_seed: seed of the first evaluation episode (episode k uses eval_seed + k).
+        policy: the SB3 policy (``MlpPolicy``).
+        ppo: the ``stable_baselines3.PPO`` arguments besides policy, env and seed (with
+            ``policy_kwargs``).
+        normalize: ``VecNormalize`` arguments, or ``None`` for no normalisation.
+        zero_head: zero the action net's weight and bias, so that the untrained policy's
+            mean action is exactly 0 (the HQP itself in the residual modes).
+        warmup_steps: env steps during which only the value function learns (the actor,
+            its action net and its log-std frozen), >= 0.
+        eval_freq: env steps between EvalCallback evaluations (0: none).
+        eval_episodes: episodes per EvalCallback evaluation, from :data:`VALIDATION_SEED`.
+        checkpoint_freq: env steps between checkpoints (0: none).
+        final_eval_episodes: episodes of the evaluation at the end, from :data:`TEST_SEED`
+            (0: none).
+        progress_bar: show SB3's progress bar (tqdm and rich).
 
     Raises:
         ValueError: for a bad value (the message names the setting and the accepted range).
     """
 
-    env_id: str = "hqp_env/Transport-v0"
-    scenario: str = "random"
-    n_robots: int = 4
+    env_id: str = "hqp_env/TransportMiscalibrated-v0"
     action_mode: str = "residual"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    timesteps: int = 50_000
+    timesteps: int = 300_000
     n_envs: int = 2
     seed: int = 0
     out: str = "runs/ppo"
-    log_std_init: float = -2.0
-    learning_rate: float = 3e-4
-    n_steps: int = 1024
-    batch_size: int = 64
-    n_epochs: int = 10
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    net_arch: tuple[int, ...] = (64, 64)
+    policy: str = "MlpPolicy"
+    ppo: dict[str, Any] = field(default_factory=dict)
+    normalize: dict[str, Any] | None = None
+    zero_head: bool = True
+    warmup_steps: int = 0
+    eval_freq: int = 10_000
     eval_episodes: int = 10
-    eval_seed: int = 1000
+    checkpoint_freq: int = 50_000
+    final_eval_episodes: int = 20
+    progress_bar: bool = False
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
             raise ValueError(
                 f"action mode must be one of {', '.join(ACTION_MODES)}, got {self.action_mode!r}"
             )
-        reserved = sorted(set(self.env_kwargs) & set(RESERVED_ENV_KEYWORDS))
-        if reserved:
-            raise ValueError(
-                f"env keyword(s) {reserved} have their own options (--scenario, --n-robots, "
-                "--action-mode); do not pass them as --env-kwarg"
-            )
+        if "action_mode" in self.env_kwargs:
+            raise ValueError("action_mode has its own option (--action-mode), not --env-kwarg")
         for name, low in (
-            ("n_robots", 3),
             ("timesteps", 1),
             ("n_envs", 1),
             ("seed", 0),
-            ("n_steps", 2),
-            ("batch_size", 2),
-            ("n_epochs", 1),
-            ("eval_episodes", 0),
-            ("eval_seed", 0),
+            ("warmup_steps", 0),
+            ("eval_freq", 0),
+            ("eval_episodes", 1),
+            ("checkpoint_freq", 0),
+            ("final_eval_episodes", 0),
         ):
             object.__setattr__(self, name, check_count(getattr(self, name), name, low))
-        if self.batch_size > self.n_steps * self.n_envs:
+        if self.seed + self.n_envs > MAX_TRAINING_SEED:
             raise ValueError(
-                f"batch_size ({self.batch_size}) must be <= n_steps * n_envs "
-                f"({self.n_steps * self.n_envs}), the size of a rollout"
+                f"seed + n_envs must be at most {MAX_TRAINING_SEED}, got {self.seed} + "
+                f"{self.n_envs}: larger training seeds would meet the validation seeds "
+                f"({VALIDATION_SEED}+)"
             )
-        for name in ("learning_rate", "clip_range"):
-            value = getattr(self, name)
-            if not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        _check_fraction(self.gamma, "gamma")
-        _check_fraction(self.gae_lambda, "gae_lambda", open_low=False)
-        if not (math.isfinite(self.ent_coef) and self.ent_coef >= 0):
-            raise ValueError(f"ent_coef must be a finite number >= 0, got {self.ent_coef!r}")
-        if not math.isfinite(self.log_std_init):
-            raise ValueError(f"log_std_init must be finite, got {self.log_std_init!r}")
-        if not self.net_arch or any(
-            isinstance(size, bool) or not isinstance(size, int) or size < 1
-            for size in self.net_arch
-        ):
-            raise ValueError(f"net_arch must be positive layer sizes, got {self.net_arch!r}")
-        object.__setattr__(self, "net_arch", tuple(self.net_arch))
+        for name in ("zero_head", "progress_bar"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+        unknown = sorted(set(self.ppo) - _ppo_parameters())
+        if unknown:
+            raise ValueError(
+                f"unknown PPO argument(s) {unknown} in the hyperparameters; they must be "
+                "arguments of stable_baselines3.PPO"
+            )
+        n_steps, batch_size = self.ppo.get("n_steps", 2048), self.ppo.get("batch_size", 64)
+        for name, value in (("n_steps", n_steps), ("batch_size", batch_size)):
+            check_count(value, name, 2)
+        if batch_size > n_steps * self.n_envs:
+            raise ValueError(
+                f"batch_size ({batch_size}) must be <= n_steps * n_envs "
+                f"({n_steps * self.n_envs}), the size of a rollout"
+            )
+        if self.normalize is not None:
+            if not isinstance(self.normalize, Mapping):
+                raise ValueError(
+                    f"normalize must be false or a mapping of VecNormalize arguments, got "
+                    f"{self.normalize!r}"
+                )
+            extra = sorted(set(self.normalize) - _NORMALIZE_KEYS)
+            if extra:
+                raise ValueError(
+                    f"unknown VecNormalize argument(s) {extra}; known: "
+                    f"{', '.join(sorted(_NORMALIZE_KEYS))}"
+                )
+            object.__setattr__(self, "normalize", dict(self.normalize))
         object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
+        object.__setattr__(self, "ppo", copy.deepcopy(dict(self.ppo)))
 
     @property
     def environment_kwargs(self) -> dict[str, Any]:
-        """Every keyword given to ``gym.make(env_id, ...)``.
+        """Every keyword given to ``gym.make(env_id, ...)`` (the id's own are beneath)."""
+        return {"action_mode": self.action_mode, **self.env_kwargs}
 
-        ``n_robots`` only for ``scenario="random"``: a fixed scenario has its own count.
-        """
-        robots = {"n_robots": self.n_robots} if self.scenario == "random" else {}
-        return {
-            "scenario": self.scenario,
-            **robots,
-            "action_mode": self.action_mode,
-            **self.env_kwargs,
-        }
+    @property
+    def privileged(self) -> bool:
+        """Whether the policy sees the true plant (the ``privileged`` env keyword)."""
+        return bool(self.env_kwargs.get("privileged", False))
 
     @property
     def ppo_kwargs(self) -> dict[str, Any]:
         """The ``stable_baselines3.PPO`` arguments of this run (besides policy and env)."""
-        return {
-            "learning_rate": self.learning_rate,
-            "n_steps": self.n_steps,
-            "batch_size": self.batch_size,
-            "n_epochs": self.n_epochs,
-            "gamma": self.gamma,
-            "gae_lambda": self.gae_lambda,
-            "clip_range": self.clip_range,
-            "ent_coef": self.ent_coef,
-            "seed": self.seed,
-            "policy_kwargs": {"log_std_init": self.log_std_init, "net_arch": list(self.net_arch)},
-        }
+        return {**copy.deepcopy(self.ppo), "seed": self.seed}
 
     def to_json(self) -> dict[str, Any]:
-        """The settings as JSON values (``net_arch`` a list)."""
-        values = asdict(self)
-        values["net_arch"] = list(self.net_arch)
-        return values
+        """The settings as JSON values."""
+        return json.loads(json.dumps(asdict(self)))
 
     @classmethod
-    def from_json(cls, values: dict[str, Any]) -> TrainConfig:
+    def from_json(cls, values: Mapping[str, Any]) -> TrainConfig:
         """The settings written by :meth:`to_json`.
 
         Raises:
@@ -198,12 +212,92 @@ class TrainConfig:
         return cls(**values)
 
 
+def hyperparameters(
+    env_id: str, action_mode: str, path: str | Path = HYPERPARAMS_PATH
+) -> dict[str, Any]:
+    """The YAML settings of ``env_id`` (or ``default``), its ``action_mode`` entry merged in.
+
+    Raises:
+        FileNotFoundError: for a missing file.
+        ValueError: for a file that is not a mapping of ids to mappings, or an unknown key.
+    """
+    path = Path(path)
+    table = yaml.safe_load(path.read_text())
+    if not isinstance(table, dict) or "default" not in table:
+        raise ValueError(f"{path} must map env ids (and 'default') to settings")
+    entry = table.get(env_id, table["default"])
+    if not isinstance(entry, dict):
+        raise ValueError(f"{path}: the entry of {env_id} must be a mapping")
+    modes = entry.get("action_modes") or {}
+    settings = {k: copy.deepcopy(v) for k, v in entry.items() if k != "action_modes"}
+    if action_mode in modes:
+        settings.update(copy.deepcopy(modes[action_mode]))  # each key replaced whole
+    return settings
+
+
+def resolve_config(
+    env_id: str,
+    action_mode: str = "residual",
+    overrides: Mapping[str, Any] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    path: str | Path = HYPERPARAMS_PATH,
+) -> TrainConfig:
+    """The run's settings: the YAML's for the id and mode, then ``overrides`` and keywords.
+
+    Args:
+        env_id: the environment id.
+        action_mode: the action mode.
+        overrides: :class:`TrainConfig` fields (``timesteps``, ``seed``, ...), PPO
+            arguments (``learning_rate``, ...) and ``log_std_init`` (into ``policy_kwargs``)
+            given on the command line; they win.
+        env_kwargs: env keywords given on the command line, merged over the YAML's.
+        path: the hyperparameter file.
+
+    Raises:
+        ValueError: for an unknown setting or a bad value.
+    """
+    settings = hyperparameters(env_id, action_mode, path)
+    extra = sorted(set(settings) - _RUN_KEYS - _ppo_parameters())
+    if extra:
+        raise ValueError(f"{path}: unknown setting(s) {extra} for {env_id}")
+    overrides = dict(overrides or {})
+    own = {item.name for item in fields(TrainConfig)}
+    ppo = {k: v for k, v in settings.items() if k not in _RUN_KEYS}
+    if "log_std_init" in overrides:
+        ppo["policy_kwargs"] = {
+            **ppo.get("policy_kwargs", {}),
+            "log_std_init": overrides.pop("log_std_init"),
+        }
+    for key in list(overrides):
+        if key not in own:
+            if key not in _ppo_parameters():
+                raise ValueError(f"unknown setting {key!r}: neither a run setting nor a PPO one")
+            ppo[key] = overrides.pop(key)
+    normalize = settings.get("normalize", False)
+    values: dict[str, Any] = {
+        "env_id": env_id,
+        "action_mode": action_mode,
+        "env_kwargs": {**(settings.get("env_kwargs") or {}), **(env_kwargs or {})},
+        "timesteps": settings.get("n_timesteps", TrainConfig.timesteps),
+        "n_envs": settings.get("n_envs", TrainConfig.n_envs),
+        "policy": settings.get("policy", TrainConfig.policy),
+        "normalize": normalize if isinstance(normalize, Mapping) else None,
+        "zero_head": settings.get("zero_head", TrainConfig.zero_head),
+        "warmup_steps": settings.get("warmup_steps", TrainConfig.warmup_steps),
+        "ppo": ppo,
+    }
+    if normalize is True:
+        values["normalize"] = {}
+    values.update(overrides)
+    return TrainConfig(**values)
+
+
 def parse_env_kwargs(items: Iterable[str]) -> dict[str, Any]:
     """``key=value`` strings as keywords, each value parsed as YAML (``0.3``, ``[1, 2]``).
 
     Raises:
         ValueError: for an item without ``=``, a key that is not a Python identifier, a
-            value YAML cannot read (or a mapping) or a key given twice.
+            value YAML cannot read or a key given twice.
     """
     kwargs: dict[str, Any] = {}
     for item in items:
@@ -217,13 +311,30 @@ def parse_env_kwargs(items: Iterable[str]) -> dict[str, Any]:
         if key in kwargs:
             raise ValueError(f"--env-kwarg {key} is given twice")
         try:
-            value = yaml.safe_load(text)
+            kwargs[key] = yaml.safe_load(text)
         except yaml.YAMLError as error:
             raise ValueError(f"--env-kwarg {key}: {text!r} is not a YAML value ({error})") from None
-        if isinstance(value, dict):
-            raise ValueError(f"--env-kwarg {key}: a mapping is not an env keyword value")
-        kwargs[key] = value
     return kwargs
+
+
+def normalization_path(model_path: str | Path) -> Path:
+    """Where the VecNormalize statistics of a saved model are.
+
+    ``model.zip`` → ``vecnormalize.pkl``, ``best_model.zip`` → ``best_vecnormalize.pkl``, a
+    checkpoint ``<prefix>_<steps>_steps.zip`` → ``<prefix>_vecnormalize_<steps>_steps.pkl``
+    (CheckpointCallback's names), anything else ``<stem>_vecnormalize.pkl``.
+    """
+    model_path = Path(model_path)
+    match = _CHECKPOINT.match(model_path.name)
+    if model_path.name == "model.zip":
+        name = "vecnormalize.pkl"
+    elif model_path.name == "best_model.zip":
+        name = "best_vecnormalize.pkl"
+    elif match is not None:
+        name = f"{match['prefix']}_vecnormalize_{match['steps']}_steps.pkl"
+    else:
+        name = f"{model_path.stem}_vecnormalize.pkl"
+    return model_path.with_name(name)
 
 
 def load_run_config(model_path: str | Path) -> TrainConfig:

@@ -15,7 +15,15 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["EpisodeStats", "Policy", "PolicyMetrics", "run_episode", "run_episodes", "summarise"]
+__all__ = [
+    "EpisodeStats",
+    "Policy",
+    "PolicyMetrics",
+    "run_episode",
+    "run_episodes",
+    "summarise",
+    "zero_policy",
+]
 
 Policy = Callable[[np.ndarray], np.ndarray]
 """An observation to an action of the env's action space."""
@@ -35,6 +43,11 @@ class EpisodeStats:
         max_formation_error: its largest value [m].
         max_pin_force: largest payload pin force of any robot [N] (0 unmounted).
         cost: sum of the safety cost (periods with a contact or a formation breach).
+        mean_pin_force: time-mean over the mounted periods of the team's mean pin force
+            mean_i F_i [N] (0 if never mounted).
+        p95_pin_force: 95th percentile of the robots' pin forces F_i over the mounted
+            periods and the robots [N] (0 if never mounted).
+        collided: some period had a contact.
     """
 
     seed: int
@@ -46,6 +59,9 @@ class EpisodeStats:
     max_formation_error: float
     max_pin_force: float
     cost: float
+    mean_pin_force: float
+    p95_pin_force: float
+    collided: bool
 
 
 @dataclass(frozen=True)
@@ -61,6 +77,10 @@ class PolicyMetrics:
         max_formation_error: largest ||d - d*|| of any episode [m].
         max_pin_force: largest pin force of any episode [N].
         cost_sum: safety cost summed over the episodes (contact or breach periods).
+        mean_pin_force: mean over the episodes of their mean pin force [N]
+            (:attr:`EpisodeStats.mean_pin_force`).
+        p95_pin_force: mean over the episodes of their 95th-percentile pin force [N].
+        collision_episodes: episodes with a contact.
     """
 
     episodes: int
@@ -71,6 +91,9 @@ class PolicyMetrics:
     max_formation_error: float
     max_pin_force: float
     cost_sum: float
+    mean_pin_force: float
+    p95_pin_force: float
+    collision_episodes: int
 
 
 def run_episode(env: gym.Env, policy: Policy, seed: int) -> EpisodeStats:
@@ -81,17 +104,20 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> EpisodeStats:
     """
     observation, _ = env.reset(seed=seed)
     readout_owner = env.unwrapped.core
-    episode_return, cost, max_force = 0.0, 0.0, 0.0
+    episode_return, cost, collided = 0.0, 0.0, False
     errors: list[float] = []
+    forces: list[np.ndarray] = []
     while True:
         observation, reward, terminated, truncated, info = env.step(policy(observation))
         episode_return += float(reward)
         cost += info["cost"]
+        collided = collided or info["collided"]
         errors.append(info["formation_error"])
         pins = readout_owner.simulation.world.readout.pin_forces
         if pins is not None:
-            max_force = max(max_force, float(np.max(pins)))
+            forces.append(np.array(pins))
         if terminated or truncated:
+            table = np.array(forces) if forces else np.zeros((1, 1))
             return EpisodeStats(
                 seed=seed,
                 success=bool(info["is_success"]),
@@ -100,9 +126,18 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> EpisodeStats:
                 end_time=float(info["time"]),
                 mean_formation_error=float(np.mean(errors)),
                 max_formation_error=float(np.max(errors)),
-                max_pin_force=max_force,
+                max_pin_force=float(table.max()),
                 cost=cost,
+                mean_pin_force=float(table.mean()),
+                p95_pin_force=float(np.percentile(table, 95)),
+                collided=collided,
             )
+
+
+def zero_policy(env: gym.Env) -> Policy:
+    """The policy that always plays a = 0: the HQP alone in the residual modes."""
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    return lambda _: zero
 
 
 def run_episodes(env: gym.Env, policy: Policy, episodes: int, seed: int) -> list[EpisodeStats]:
@@ -128,4 +163,7 @@ def summarise(episodes: list[EpisodeStats]) -> PolicyMetrics:
         max_formation_error=max(episode.max_formation_error for episode in episodes),
         max_pin_force=max(episode.max_pin_force for episode in episodes),
         cost_sum=float(sum(episode.cost for episode in episodes)),
+        mean_pin_force=float(np.mean([episode.mean_pin_force for episode in episodes])),
+        p95_pin_force=float(np.mean([episode.p95_pin_force for episode in episodes])),
+        collision_episodes=sum(episode.collided for episode in episodes),
     )

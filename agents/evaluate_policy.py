@@ -1,20 +1,27 @@
-"""Does the residual help? A trained policy against the HQP alone, on the same episodes.
+"""Does the policy help? A trained policy, the HQP alone and the radius oracle, same episodes.
 
 Usage::
 
-    python -m agents.evaluate_policy --model runs/ppo/model.zip
-    python -m agents.evaluate_policy --model runs/ppo/model.zip --episodes 20 --seed 1000 \
-        --env-kwarg disturbances=disturbed
+    python -m agents.evaluate_policy \
+        --model results/rl/TransportMiscalibrated-v0/residual/seed0/model.zip \
+        --episodes 50 --seed 100000 --out eval.json
 
 The environment is the one the model was trained on (the ``config.json`` beside the model),
-with the ``--env-kwarg`` changes. :func:`evaluate_policy` runs the policy (deterministic:
-the Gaussian's mean) and the HQP alone (a = 0 in ``residual`` mode, or in
+with the ``--env-kwarg`` changes; the VecNormalize statistics beside the model
+(``vecnormalize.pkl``, or :func:`~agents.config.normalization_path`'s name for a best model
+or a checkpoint) are loaded with it, frozen. :func:`evaluate_policy` runs the policy
+(deterministic: the Gaussian's mean), the HQP alone (a = 0 in ``residual`` mode, or in
 ``safe_residual`` mode if the model was trained in it: both send the HQP's command bit for
-bit) on episodes from seeds ``seed``, ``seed + 1``, ... Per policy: success rate, mean
-return, mean time to goal, mean and max formation error, max pin force and the safety cost
-summed over the episodes (contact and formation-breach periods). The result goes to
-``--out`` (default ``evaluation.json`` beside the model) and ``.md`` beside it, and the
-table is printed. Exit code 2, with a message, for bad input.
+bit) and the radius oracle (:class:`~baselines.oracle.RadiusOracle`: the HQP's command
+divided by each robot's true wheel-radius ratio) on episodes from seeds ``seed``,
+``seed + 1``, ...: the same scenarios, plant draws and noise for all three. Per policy
+(``policy``, ``hqp``, ``oracle``) the JSON has ``success_rate``, ``mean_time_to_goal``,
+``mean_pin_force``, ``p95_pin_force``, ``max_pin_force``, ``cost_sum``,
+``collision_episodes`` and more (:class:`~agents.episodes.PolicyMetrics`), and every
+episode. It goes to ``--out`` (default ``evaluation.json`` beside the model) and ``.md``
+beside it, and the table is printed. The reported evaluations use seeds from 100000
+(:data:`~agents.config.TEST_SEED`), disjoint from training and validation. Exit code 2, with
+a message, for bad input. ``PPO.load`` unpickles: load only files you trust.
 """
 
 from __future__ import annotations
@@ -22,7 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -31,10 +38,12 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from agents.config import load_run_config, parse_env_kwargs
+from agents.config import TEST_SEED, load_run_config, normalization_path, parse_env_kwargs
 from agents.envs import make_env, single_thread
-from agents.episodes import EpisodeStats, PolicyMetrics, run_episodes, summarise
+from agents.episodes import EpisodeStats, PolicyMetrics, run_episodes, summarise, zero_policy
+from baselines.oracle import RadiusOracle
 from hqp_env.world.specs import check_count
 
 __all__ = [
@@ -42,7 +51,9 @@ __all__ = [
     "build_parser",
     "evaluate_policy",
     "evaluation_table",
+    "load_normalization",
     "main",
+    "model_policy",
     "write_evaluation",
 ]
 
@@ -51,17 +62,19 @@ _HQP_MODES = ("residual", "safe_residual")
 
 @dataclass(frozen=True)
 class Evaluation:
-    """A policy and the HQP alone on the same seeded episodes.
+    """A policy, the HQP alone and the radius oracle on the same seeded episodes.
 
     Attributes:
         env_id: the environment id.
         env_kwargs: the policy's environment keywords.
-        hqp_action_mode: the action mode the HQP alone ran in (with a = 0).
+        hqp_action_mode: the action mode the HQP alone and the oracle ran in.
         seed: seed of the first episode.
         policy: the trained policy's figures.
         hqp: the HQP's figures.
+        oracle: the radius oracle's figures.
         policy_episodes: the policy's episodes.
         hqp_episodes: the HQP's episodes.
+        oracle_episodes: the oracle's episodes.
     """
 
     env_id: str
@@ -70,8 +83,38 @@ class Evaluation:
     seed: int
     policy: PolicyMetrics
     hqp: PolicyMetrics
+    oracle: PolicyMetrics
     policy_episodes: list[EpisodeStats]
     hqp_episodes: list[EpisodeStats]
+    oracle_episodes: list[EpisodeStats]
+
+
+def load_normalization(path: str | Path, env: gym.Env) -> VecNormalize:
+    """Saved VecNormalize statistics for ``env``'s spaces, frozen (no updates, raw reward).
+
+    Raises:
+        FileNotFoundError: for a missing file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no normalisation statistics {path}")
+    statistics = VecNormalize.load(str(path), DummyVecEnv([lambda: env]))
+    statistics.training = False
+    statistics.norm_reward = False
+    return statistics
+
+
+def model_policy(
+    model: BaseAlgorithm, normalization: VecNormalize | None = None
+) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic action of ``model`` for a raw observation (normalised first)."""
+
+    def act(observation: np.ndarray) -> np.ndarray:
+        if normalization is not None:
+            observation = normalization.normalize_obs(observation)
+        return model.predict(observation, deterministic=True)[0]
+
+    return act
 
 
 def evaluate_policy(
@@ -79,9 +122,10 @@ def evaluate_policy(
     env_id: str,
     env_kwargs: dict[str, Any],
     episodes: int = 10,
-    seed: int = 1000,
+    seed: int = TEST_SEED,
+    normalization: str | Path | None = None,
 ) -> Evaluation:
-    """Run ``model`` (deterministic) and the HQP alone on the same seeded episodes.
+    """Run ``model`` (deterministic), the HQP alone and the oracle on the same episodes.
 
     Args:
         model: a trained SB3 model of the env's spaces.
@@ -89,35 +133,36 @@ def evaluate_policy(
         env_kwargs: its keywords (as for ``gym.make``).
         episodes: episode count per policy (>= 1).
         seed: episode k starts from ``reset(seed=seed + k)``.
+        normalization: the model's VecNormalize statistics (``None``: it has none).
 
     Raises:
         ValueError: for fewer than one episode, a negative seed, or spaces that do not
             match the model's.
+        FileNotFoundError: for a missing statistics file.
     """
     episodes = check_count(episodes, "episodes")
     seed = check_count(seed, "seed", low=0)
     single_thread()
     mode = env_kwargs.get("action_mode", "residual")
     hqp_mode = mode if mode in _HQP_MODES else "residual"
+    reference_kwargs = {**env_kwargs, "action_mode": hqp_mode}
+    if mode not in _HQP_MODES:
+        reference_kwargs.pop("action_scale", None)  # a residual's scale, not the policy's
     policy_env = make_env(env_id, **env_kwargs)
-    hqp_env = make_env(env_id, **{**env_kwargs, "action_mode": hqp_mode})
     for kind in ("observation_space", "action_space"):
         if getattr(policy_env, kind) != getattr(model, kind):
             policy_env.close()
-            hqp_env.close()
             raise ValueError(
                 f"the env's {kind} {getattr(policy_env, kind)} is not the model's "
-                f"{getattr(model, kind)}; evaluate with the robot count and obstacle_slots "
-                "the model was trained with"
+                f"{getattr(model, kind)}; evaluate with the robot count, obstacle_slots, "
+                "history and privileged settings the model was trained with"
             )
-    zero = np.zeros(hqp_env.action_space.shape, dtype=hqp_env.action_space.dtype)
-
-    def act(observation: np.ndarray) -> np.ndarray:
-        return model.predict(observation, deterministic=True)[0]
-
-    policy_runs = run_episodes(policy_env, act, episodes, seed)
-    hqp_runs = run_episodes(hqp_env, lambda _: zero, episodes, seed)
+    statistics = load_normalization(normalization, policy_env) if normalization else None
+    policy_runs = run_episodes(policy_env, model_policy(model, statistics), episodes, seed)
     policy_env.close()
+    hqp_env = make_env(env_id, **reference_kwargs)
+    hqp_runs = run_episodes(hqp_env, zero_policy(hqp_env), episodes, seed)
+    oracle_runs = run_episodes(hqp_env, RadiusOracle(hqp_env), episodes, seed)
     hqp_env.close()
     return Evaluation(
         env_id=env_id,
@@ -126,8 +171,10 @@ def evaluate_policy(
         seed=seed,
         policy=summarise(policy_runs),
         hqp=summarise(hqp_runs),
+        oracle=summarise(oracle_runs),
         policy_episodes=policy_runs,
         hqp_episodes=hqp_runs,
+        oracle_episodes=oracle_runs,
     )
 
 
@@ -141,18 +188,21 @@ def evaluation_table(evaluation: Evaluation) -> str:
     rows = [
         (f"PPO ({mode}, deterministic)", evaluation.policy),
         (f"HQP alone (a = 0, {evaluation.hqp_action_mode})", evaluation.hqp),
+        ("radius oracle (u_hqp / ratio)", evaluation.oracle),
     ]
     lines = [
-        "| policy | episodes | success rate | mean return | mean time to goal [s] "
-        "| mean ‖d - d*‖ [m] | max ‖d - d*‖ [m] | max pin force [N] | cost sum |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| policy | episodes | success rate | mean time to goal [s] | mean pin force [N] "
+        "| p95 pin force [N] | max pin force [N] | collision episodes | cost sum "
+        "| mean return |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, metrics in rows:
         lines.append(
             f"| {name} | {metrics.episodes} | {metrics.success_rate:.2f} "
-            f"| {metrics.mean_return:.3f} | {_cell(metrics.mean_time_to_goal, 2)} "
-            f"| {metrics.mean_formation_error:.4f} | {metrics.max_formation_error:.4f} "
-            f"| {metrics.max_pin_force:.1f} | {metrics.cost_sum:.0f} |"
+            f"| {_cell(metrics.mean_time_to_goal, 2)} | {metrics.mean_pin_force:.1f} "
+            f"| {metrics.p95_pin_force:.1f} | {metrics.max_pin_force:.1f} "
+            f"| {metrics.collision_episodes} | {metrics.cost_sum:.0f} "
+            f"| {metrics.mean_return:.2f} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -168,11 +218,13 @@ def build_parser() -> argparse.ArgumentParser:
     """The command-line interface of the module docstring."""
     parser = argparse.ArgumentParser(
         prog="python -m agents.evaluate_policy",
-        description="Evaluate a trained residual policy against the HQP alone.",
+        description="Evaluate a trained policy against the HQP alone and the radius oracle.",
     )
     parser.add_argument("--model", required=True, type=Path, help="a model.zip of train_ppo")
     parser.add_argument("--episodes", type=int, default=10, help="episodes per policy")
-    parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode")
+    parser.add_argument(
+        "--seed", type=int, default=TEST_SEED, help="seed of the first episode (test seeds)"
+    )
     parser.add_argument(
         "--env-kwarg",
         action="append",
@@ -193,8 +245,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = load_run_config(args.model)
         env_kwargs = {**config.environment_kwargs, **parse_env_kwargs(args.env_kwarg)}
+        statistics = normalization_path(args.model)
+        if config.normalize is not None and not statistics.is_file():
+            raise FileNotFoundError(
+                f"the model was trained with VecNormalize but {statistics} is missing"
+            )
         model = PPO.load(args.model, device="cpu")
-        evaluation = evaluate_policy(model, config.env_id, env_kwargs, args.episodes, args.seed)
+        evaluation = evaluate_policy(
+            model,
+            config.env_id,
+            env_kwargs,
+            args.episodes,
+            args.seed,
+            normalization=statistics if config.normalize is not None else None,
+        )
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
     out = args.out or args.model.parent / "evaluation.json"

@@ -1,34 +1,39 @@
-"""Train a residual PPO policy (stable-baselines3) on top of the HQP controller.
+"""Train a PPO policy on top of the HQP controller: ``python -m agents.train_ppo``.
 
 Usage::
 
-    python -m agents.train_ppo --env-id hqp_env/Transport-v0 --scenario random --n-robots 4 \
-        --action-mode residual --timesteps 50000 --n-envs 2 --seed 0 --out runs/ppo
-    python -m agents.train_ppo --scenario sim1 --env-kwarg disturbances=disturbed \
-        --env-kwarg time_limit=20
+    python -m agents.train_ppo --env-id hqp_env/TransportMiscalibrated-v0 --seed 0 \
+        --out runs/misc/seed0
+    python -m agents.train_ppo --env-id hqp_env/TransportMiscalibrated-v0 --seed 0 \
+        --out runs/misc/seed0 --resume runs/misc/seed0/checkpoints/rl_model_100000_steps.zip
 
-SB3's PPO with an ``MlpPolicy`` learns on ``--n-envs`` environments (a ``SubprocVecEnv``
-when more than one, a ``DummyVecEnv`` otherwise; one BLAS and one torch thread per process).
-The run writes to ``--out``:
+The hyperparameters come from ``agents/hyperparams/ppo.yml`` (keyed by env id, then by
+action mode where they differ; :mod:`agents.config`); every option given on the command line
+wins over the file. SB3's PPO learns on ``--n-envs`` environments (a ``SubprocVecEnv`` when
+more than one, one BLAS and one torch thread per process), under ``VecNormalize`` when the
+file says so. Callbacks: the critic's warm-up (``warmup_steps``: only the value function
+learns at first), an EvalCallback on the validation seeds (``--eval-freq`` env steps,
+``--eval-episodes``; also recording the mean pin force) and a CheckpointCallback
+(``--checkpoint-freq``, with the normalisation statistics). In the residual modes the action
+net starts at exactly zero (``zero_head``), so the untrained policy is the HQP itself, and the
+small initial log-std keeps exploration a perturbation of it.
 
-- ``config.json``: every setting (:class:`~agents.config.TrainConfig`), the exact
-  ``gym.make`` and ``PPO`` arguments and the library versions;
-- ``progress.csv``: SB3's training log per rollout (losses, ``rollout/ep_rew_mean``, fps);
-- ``monitor/i.monitor.csv``: every training episode of env i (return, length, wall time,
-  ``is_success``, ``goals_reached``);
-- ``model.zip``: the trained policy (``PPO.load``);
-- ``evaluation.json`` / ``.md``: the policy against the HQP alone
-  (:func:`agents.evaluate_policy.evaluate_policy`), unless ``--eval-episodes 0``.
+The run leaves under ``--out``:
 
-The untrained policy is (nearly) the HQP itself. SB3's ``ActorCriticPolicy`` initialises
-its layers orthogonally (``ortho_init=True``): the hidden layers with gain √2 and the action
-net, which gives the Gaussian's mean, with gain 0.01 and zero bias, so the initial mean
-action is about 0.01 of the latent's size (below 0.02 in every entry here, that is a
-residual of at most 0.01 m/s per robot with the default scale). SB3's default
-``log_std_init`` is 0, a standard deviation of 1: a full-scale random residual at every step
-that would break the formation. ``--log-std-init`` defaults to -2 (σ = 0.135 of the action
-scale) so that exploration stays a small perturbation of the HQP's command. Exit code 2,
-with a message, for bad input.
+- ``model.zip``: the final model; ``vecnormalize.pkl`` beside it (SB3's format), which
+  :mod:`agents.evaluate_policy` loads with it;
+- ``config.json``: every setting (:class:`~agents.config.TrainConfig`), the ``gym.make`` and
+  ``PPO`` arguments, ``privileged``, the seeds and the library versions;
+- ``evaluations.npz`` and ``best_model.zip`` (with ``best_vecnormalize.pkl``) of the
+  EvalCallback; ``checkpoints/``; tensorboard events and ``progress.csv`` (SB3's logger);
+  ``monitor/``;
+- ``evaluation.json`` / ``.md``: the final model, the HQP alone and the radius oracle on
+  ``--final-eval-episodes`` test episodes (:func:`agents.evaluate_policy.evaluate_policy`).
+
+``--resume CHECKPOINT.zip`` continues a run from a checkpoint of its ``checkpoints/`` folder
+(its statistics ``rl_model_vecnormalize_<steps>_steps.pkl`` beside it) up to ``--timesteps``
+in all. Exit code 2, with a message, for bad input. ``PPO.load`` unpickles: load only files
+you trust.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -46,17 +51,32 @@ import gymnasium as gym
 import stable_baselines3
 import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from stable_baselines3.common.logger import configure
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 import hqp_env
-from agents.config import CONFIG_NAME, TrainConfig, parse_env_kwargs
+from agents.callbacks import CriticWarmup, SaveStatistics, ValidationCallback, zero_action_head
+from agents.config import (
+    CONFIG_NAME,
+    TEST_SEED,
+    VALIDATION_SEED,
+    TrainConfig,
+    normalization_path,
+    parse_env_kwargs,
+    resolve_config,
+)
 from agents.envs import make_env, make_training_vec_env
 from agents.evaluate_policy import Evaluation, evaluate_policy, evaluation_table, write_evaluation
 
-__all__ = ["TrainingRun", "build_parser", "config_from_args", "main", "train"]
+__all__ = ["MODEL_NAME", "NORMALIZE_NAME", "TrainingRun", "build_parser", "main", "train"]
 
 MODEL_NAME = "model.zip"
-"""File name of the trained policy in the output folder."""
+"""File name of the final policy in the output folder."""
+NORMALIZE_NAME = "vecnormalize.pkl"
+"""File name of the VecNormalize statistics beside a model."""
+BEST_NORMALIZE_NAME = "best_vecnormalize.pkl"
+"""File name of the statistics of ``best_model.zip``, saved with it."""
 
 
 @dataclass(frozen=True)
@@ -64,9 +84,10 @@ class TrainingRun:
     """What a training run produced.
 
     Attributes:
-        model_path: the saved policy.
+        model_path: the saved final policy.
         wall_time: training wall time [s] (without the final evaluation).
-        evaluation: the policy against the HQP alone (None with ``eval_episodes=0``).
+        evaluation: the policy, the HQP and the oracle on the test episodes (None with
+            ``final_eval_episodes=0``).
     """
 
     model_path: Path
@@ -85,11 +106,18 @@ def check_environment(config: TrainConfig) -> None:
 
 
 def write_config(config: TrainConfig, out: Path) -> None:
-    """Write ``out/config.json``: the settings, derived arguments and library versions."""
+    """Write ``out/config.json``: the settings, derived arguments, seeds and versions."""
     record: dict[str, Any] = {
         "settings": config.to_json(),
+        "agent": "centralised",
+        "privileged": config.privileged,
         "gym_make": {"id": config.env_id, **config.environment_kwargs},
-        "ppo": {"policy": "MlpPolicy", "device": "cpu", **config.ppo_kwargs},
+        "ppo": {"policy": config.policy, "device": "cpu", **config.ppo_kwargs},
+        "seeds": {
+            "training": [config.seed + i for i in range(config.n_envs)],
+            "validation": VALIDATION_SEED,
+            "test": TEST_SEED,
+        },
         "versions": {
             "hqp_env": hqp_env.__version__,
             "stable_baselines3": stable_baselines3.__version__,
@@ -102,56 +130,164 @@ def write_config(config: TrainConfig, out: Path) -> None:
     (out / CONFIG_NAME).write_text(json.dumps(record, indent=2) + "\n")
 
 
-def train(config: TrainConfig, log_to_stdout: bool = True) -> TrainingRun:
+def _wrapped(config: TrainConfig, venv: VecEnv, *, training: bool) -> VecEnv:
+    """``venv`` under VecNormalize as the config says (the eval env: frozen, raw reward)."""
+    if config.normalize is None:
+        return venv
+    settings = {"gamma": config.ppo.get("gamma", 0.99), **config.normalize}
+    if not training:
+        settings["norm_reward"] = False
+    wrapped = VecNormalize(venv, **settings)
+    wrapped.training = training
+    return wrapped
+
+
+def _callbacks(config: TrainConfig, out: Path) -> tuple[list[BaseCallback], VecEnv | None]:
+    callbacks: list[BaseCallback] = []
+    if config.warmup_steps:
+        callbacks.append(CriticWarmup(config.warmup_steps))
+    if config.checkpoint_freq:
+        callbacks.append(
+            CheckpointCallback(
+                save_freq=max(config.checkpoint_freq // config.n_envs, 1),
+                save_path=str(out / "checkpoints"),
+                save_vecnormalize=True,
+            )
+        )
+    eval_env = None
+    if config.eval_freq:
+        raw = make_training_vec_env(
+            config.env_id, config.environment_kwargs, 1, VALIDATION_SEED, out / "eval_monitor"
+        )
+        eval_env = _wrapped(config, raw, training=False)
+        callbacks.append(
+            ValidationCallback(
+                eval_env,
+                seed=VALIDATION_SEED,
+                n_eval_episodes=config.eval_episodes,
+                eval_freq=max(config.eval_freq // config.n_envs, 1),
+                log_path=str(out),
+                best_model_save_path=str(out),
+                callback_on_new_best=SaveStatistics(out / BEST_NORMALIZE_NAME),
+                deterministic=True,
+                verbose=0,
+            )
+        )
+    return callbacks, eval_env
+
+
+def _model(config: TrainConfig, venv: VecEnv, out: Path, resume: Path | None) -> PPO:
+    """A new model (its head zeroed if the config says so), or the checkpoint's."""
+    if resume is None:
+        model = PPO(config.policy, venv, device="cpu", verbose=0, **config.ppo_kwargs)
+        if config.zero_head:
+            zero_action_head(model)
+        return model
+    return PPO.load(resume, env=venv, device="cpu")
+
+
+def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
     """Train, save and evaluate a PPO policy with the settings of ``config``.
 
+    Args:
+        config: the run's settings.
+        resume: a checkpoint of this run to continue from, up to ``config.timesteps``.
+
     Raises:
-        ValueError: for a bad env keyword or value.
+        ValueError: for a bad env keyword or value, or a checkpoint that cannot be resumed.
+        FileNotFoundError: for a missing checkpoint or statistics file.
         gymnasium.error.Error: for an unknown env id.
     """
     check_environment(config)
     out = Path(config.out)
+    resume_path = Path(resume) if resume is not None else None
+    statistics = None
+    if resume_path is not None:
+        if not resume_path.is_file():
+            raise FileNotFoundError(f"no checkpoint {resume_path}")
+        if config.normalize is not None:
+            statistics = normalization_path(resume_path)
+            if not statistics.is_file():
+                raise FileNotFoundError(
+                    f"no normalisation statistics {statistics} beside the checkpoint"
+                )
     write_config(config, out)
-    vec_env = make_training_vec_env(
+    raw = make_training_vec_env(
         config.env_id, config.environment_kwargs, config.n_envs, config.seed, out / "monitor"
     )
+    if statistics is not None:
+        venv: VecEnv = VecNormalize.load(str(statistics), raw)
+        venv.training = True
+    else:
+        venv = _wrapped(config, raw, training=True)
+    callbacks, eval_env = _callbacks(config, out)
     try:
-        model = PPO("MlpPolicy", vec_env, device="cpu", verbose=0, **config.ppo_kwargs)
-        formats = ["stdout", "csv"] if log_to_stdout else ["csv"]
-        model.set_logger(configure(str(out), formats))
+        model = _model(config, venv, out, resume_path)
+        model.set_logger(configure(str(out), ["csv", "tensorboard"]))
+        remaining = config.timesteps - (model.num_timesteps if resume_path else 0)
         start = time.perf_counter()
-        model.learn(total_timesteps=config.timesteps)
+        if remaining > 0:
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                reset_num_timesteps=resume_path is None,
+                progress_bar=config.progress_bar,
+            )
         wall_time = time.perf_counter() - start
+        model_path = out / MODEL_NAME
+        model.save(model_path)
+        if isinstance(venv, VecNormalize):
+            venv.save(str(out / NORMALIZE_NAME))
     finally:
-        vec_env.close()
-    model_path = out / MODEL_NAME
-    model.save(model_path)
+        venv.close()
+        if eval_env is not None:
+            eval_env.close()
     evaluation = None
-    if config.eval_episodes:
+    if config.final_eval_episodes:
         evaluation = evaluate_policy(
             model,
             config.env_id,
             config.environment_kwargs,
-            config.eval_episodes,
-            config.eval_seed,
+            config.final_eval_episodes,
+            TEST_SEED,
+            normalization=out / NORMALIZE_NAME if config.normalize is not None else None,
         )
         write_evaluation(evaluation, out / "evaluation.json")
     return TrainingRun(model_path, wall_time, evaluation)
 
 
+_OPTIONS = (
+    # (flag, setting, type, help); None defaults: the YAML's value, or TrainConfig's
+    ("--timesteps", "timesteps", int, "training env steps, summed over the envs"),
+    ("--n-envs", "n_envs", int, "parallel environments (subprocesses when > 1)"),
+    ("--seed", "seed", int, "PPO seed; env i's first reset is seed + i"),
+    ("--eval-freq", "eval_freq", int, "env steps between EvalCallback evaluations (0: none)"),
+    ("--eval-episodes", "eval_episodes", int, "episodes per EvalCallback evaluation"),
+    ("--checkpoint-freq", "checkpoint_freq", int, "env steps between checkpoints (0: none)"),
+    ("--final-eval-episodes", "final_eval_episodes", int, "test episodes at the end (0: none)"),
+    ("--warmup-steps", "warmup_steps", int, "env steps during which only the critic learns"),
+    ("--learning-rate", "learning_rate", float, "Adam step size"),
+    ("--n-steps", "n_steps", int, "steps per env per rollout"),
+    ("--batch-size", "batch_size", int, "minibatch size"),
+    ("--n-epochs", "n_epochs", int, "optimisation epochs per rollout"),
+    ("--gamma", "gamma", float, "discount per control period"),
+    ("--gae-lambda", "gae_lambda", float, "GAE λ"),
+    ("--ent-coef", "ent_coef", float, "entropy bonus"),
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The command-line interface of the module docstring (defaults: TrainConfig's)."""
-    defaults = {item.name: item.default for item in fields(TrainConfig)}
+    """The command-line interface of the module docstring."""
     parser = argparse.ArgumentParser(
         prog="python -m agents.train_ppo",
-        description="Train a residual PPO policy on top of the HQP transport controller.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        description="Train a PPO policy (residual on the HQP by default) on a transport env.",
     )
     add = parser.add_argument
-    add("--env-id", default=defaults["env_id"], help="registered environment id")
-    add("--scenario", default=defaults["scenario"], help="built-in name, 'random' or a file")
-    add("--n-robots", type=int, default=defaults["n_robots"], help="robots of 'random'")
-    add("--action-mode", default=defaults["action_mode"], help="residual, direct, safe_residual")
+    add("--env-id", default=TrainConfig.env_id, help="registered environment id")
+    add("--action-mode", default="residual", help="residual, safe_residual or direct")
+    add("--out", default=TrainConfig.out, help="output folder")
+    add("--scenario", help="built-in name, 'random' or a file (default: the id's)")
+    add("--n-robots", type=int, help="robots of scenario 'random' (default: the id's)")
     add(
         "--env-kwarg",
         action="append",
@@ -159,44 +295,39 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="any other env keyword (YAML value, e.g. time_limit=20); repeatable",
     )
-    add("--timesteps", type=int, default=defaults["timesteps"], help="training env steps")
-    add("--n-envs", type=int, default=defaults["n_envs"], help="parallel environments")
-    add("--seed", type=int, default=defaults["seed"], help="PPO and env seed")
-    add("--out", default=defaults["out"], help="output folder")
-    add("--log-std-init", type=float, default=defaults["log_std_init"], help="initial log std")
-    add("--learning-rate", type=float, default=defaults["learning_rate"])
-    add("--n-steps", type=int, default=defaults["n_steps"], help="steps per env per rollout")
-    add("--batch-size", type=int, default=defaults["batch_size"])
-    add("--n-epochs", type=int, default=defaults["n_epochs"])
-    add("--gamma", type=float, default=defaults["gamma"], help="discount per control period")
-    add("--gae-lambda", type=float, default=defaults["gae_lambda"])
-    add("--clip-range", type=float, default=defaults["clip_range"])
-    add("--ent-coef", type=float, default=defaults["ent_coef"])
-    add(
-        "--net-arch",
-        type=int,
-        nargs="+",
-        default=list(defaults["net_arch"]),
-        help="hidden layer sizes",
-    )
-    add("--eval-episodes", type=int, default=defaults["eval_episodes"], help="0: no evaluation")
-    add("--eval-seed", type=int, default=defaults["eval_seed"], help="first evaluation seed")
-    add("--quiet", action="store_true", help="no training log on stdout (the CSV is kept)")
+    for flag, _, kind, text in _OPTIONS:
+        add(flag, type=kind, help=f"{text} (default: the hyperparameter file's)")
+    add("--log-std-init", type=float, help="initial log-std (default: the file's)")
+    add("--hyperparams", type=Path, help="another hyperparameter YAML file")
+    add("--resume", type=Path, help="continue from a checkpoint .zip of this run")
+    add("--progress-bar", action="store_true", help="show SB3's progress bar")
     return parser
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
-    """The :class:`TrainConfig` of parsed arguments.
+    """The :class:`TrainConfig` of parsed arguments: the YAML's, then the options given.
 
     Raises:
         ValueError: for a bad ``--env-kwarg`` or setting.
     """
-    values = {
-        item.name: getattr(args, item.name)
-        for item in fields(TrainConfig)
-        if item.name != "env_kwargs"
+    overrides = {
+        setting: getattr(args, setting)
+        for _, setting, _, _ in _OPTIONS
+        if getattr(args, setting) is not None
     }
-    return TrainConfig(env_kwargs=parse_env_kwargs(args.env_kwarg), **values)
+    overrides.update(out=args.out, progress_bar=args.progress_bar)
+    if args.log_std_init is not None:
+        overrides["log_std_init"] = args.log_std_init
+    env_kwargs = parse_env_kwargs(args.env_kwarg)
+    for name in ("scenario", "n_robots"):
+        if getattr(args, name) is not None:
+            if name in env_kwargs:
+                raise ValueError(
+                    f"{name} is given both as --{name.replace('_', '-')} and as --env-kwarg"
+                )
+            env_kwargs[name] = getattr(args, name)
+    extra = {"path": args.hyperparams} if args.hyperparams is not None else {}
+    return resolve_config(args.env_id, args.action_mode, overrides, env_kwargs, **extra)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -206,9 +337,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = config_from_args(args)
         check_environment(config)
-    except (ValueError, gym.error.Error) as error:
+        if args.resume is not None and not args.resume.is_file():
+            raise FileNotFoundError(f"no checkpoint {args.resume}")
+    except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
-    run = train(config, log_to_stdout=not args.quiet)
+    run = train(config, resume=args.resume)
     print(f"trained {config.timesteps} steps in {run.wall_time:.1f} s; saved {run.model_path}")
     if run.evaluation is not None:
         print(evaluation_table(run.evaluation), end="")

@@ -1,118 +1,247 @@
-"""The residual PPO scripts: a tiny training run, the saved model, the evaluation, the CLIs."""
+"""The PPO toolkit: hyperparameters, a tiny run with every callback and its resume, the saved
+model with its normalisation, the zero-step residual, the evaluation CLI."""
 
-import csv
 import json
-import os
-import subprocess
-import sys
+import pickle
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
 
 from agents import evaluate_policy as evaluate_cli
 from agents import train_ppo
-from agents.config import TrainConfig, load_run_config, parse_env_kwargs
+from agents.callbacks import actor_parameters
+from agents.config import (
+    TEST_SEED,
+    VALIDATION_SEED,
+    TrainConfig,
+    hyperparameters,
+    load_run_config,
+    normalization_path,
+    parse_env_kwargs,
+    resolve_config,
+)
 from agents.envs import make_env
-from agents.evaluate_policy import evaluate_policy
+from agents.episodes import zero_policy
+from agents.evaluate_policy import evaluate_policy, load_normalization, model_policy
 
-ROOT = Path(__file__).resolve().parents[1]
+ENV_ID = "hqp_env/TransportMiscalibrated-v0"
 TINY = {
-    "scenario": "sim1",
     "timesteps": 256,
     "n_envs": 1,
-    "n_steps": 128,
-    "batch_size": 64,
-    "n_epochs": 2,
-    "env_kwargs": {"time_limit": 2.0},
+    "eval_freq": 128,
     "eval_episodes": 1,
+    "checkpoint_freq": 128,
+    "final_eval_episodes": 1,
+    "warmup_steps": 128,
+    "n_steps": 64,
+    "batch_size": 32,
+    "n_epochs": 2,
 }
-RANDOM_SHORT = {"scenario": "random", "n_robots": 4, "action_mode": "residual", "time_limit": 3.0}
+SHORT = {"time_limit": 1.0}
 
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
-    config = TrainConfig(out=str(tmp_path_factory.mktemp("tiny")), **TINY)
-    return config, train_ppo.train(config, log_to_stdout=False)
+    out = tmp_path_factory.mktemp("tiny")
+    config = resolve_config(ENV_ID, "residual", {**TINY, "out": str(out)}, SHORT)
+    return config, train_ppo.train(config)
 
 
-def read_csv(path, skip=0):
-    with path.open() as handle:
-        for _ in range(skip):
-            handle.readline()
-        return list(csv.DictReader(handle))
+def test_the_yaml_gives_the_settings_and_the_command_line_wins():
+    settings = hyperparameters(ENV_ID, "residual")
+    for key in ("n_steps", "batch_size", "learning_rate", "n_envs", "n_timesteps", "normalize"):
+        assert key in settings
+    config = resolve_config(ENV_ID, "residual", {"learning_rate": 1e-3, "seed": 3})
+    assert config.ppo["learning_rate"] == 1e-3 and config.seed == 3
+    assert config.ppo["n_steps"] == settings["n_steps"]
+    assert config.timesteps == settings["n_timesteps"]
+    assert config.env_kwargs["action_scale"] == [0.2, 0.7]
+    assert config.normalize["norm_obs"] is True and config.normalize["norm_reward"] is False
+    direct = resolve_config(ENV_ID, "direct")
+    assert "action_scale" not in direct.env_kwargs  # the direct entry replaces env_kwargs
+    assert direct.zero_head is False
+    assert (
+        direct.ppo["policy_kwargs"]["log_std_init"] != config.ppo["policy_kwargs"]["log_std_init"]
+    )
+    other = resolve_config("hqp_env/Transport-v0", "residual")
+    assert other.normalize is None  # the default entry
 
 
-def test_tiny_training_writes_model_config_and_logs(tiny_run):
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"wobble": 1}, "neither a run setting nor a PPO one"),
+        ({"batch_size": 4096, "n_steps": 64, "n_envs": 1}, "batch_size"),
+        ({"timesteps": 0}, "timesteps must be an integer >= 1"),
+        ({"seed": 4999, "n_envs": 2}, "validation seeds"),
+    ],
+)
+def test_bad_settings_are_refused_with_a_message(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config(ENV_ID, "residual", overrides)
+
+
+def test_tiny_run_leaves_every_artifact(tiny_run):
     config, run = tiny_run
     out = Path(config.out)
-    assert run.model_path == out / "model.zip" and run.model_path.is_file()
-    assert load_run_config(run.model_path) == config
+    assert run.model_path == out / "model.zip"
+    for name in ("vecnormalize.pkl", "config.json", "evaluations.npz", "best_model.zip"):
+        assert (out / name).is_file(), name
+    assert (out / "best_vecnormalize.pkl").is_file()
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == [
+        "rl_model_128_steps.zip",
+        "rl_model_256_steps.zip",
+        "rl_model_vecnormalize_128_steps.pkl",
+        "rl_model_vecnormalize_256_steps.pkl",
+    ]
+    assert list(out.glob("events.out.tfevents.*"))  # tensorboard
     record = json.loads((out / "config.json").read_text())
-    assert record["gym_make"] == {"id": config.env_id, **config.environment_kwargs}
-    assert record["ppo"]["policy_kwargs"]["log_std_init"] == -2.0
-    progress = read_csv(out / "progress.csv")
-    assert [int(row["time/total_timesteps"]) for row in progress] == [128, 256]
-    episodes = read_csv(out / "monitor" / "0.monitor.csv", skip=1)  # first line: JSON header
-    assert episodes and {"r", "l", "t", "is_success", "goals_reached"} <= set(episodes[0])
-    assert all(int(row["l"]) <= 40 for row in episodes)  # time_limit 2 s at dt 0.05 s
+    assert record["gym_make"]["id"] == ENV_ID and record["privileged"] is False
+    assert record["seeds"] == {"training": [0], "validation": VALIDATION_SEED, "test": TEST_SEED}
+    assert record["ppo"]["n_steps"] == 64
+    assert load_run_config(run.model_path) == config
+    evaluations = np.load(out / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [128, 256]
+    assert evaluations["pin_forces"].shape == (2, 1)
+    assert np.all(evaluations["pin_forces"] > 1.0)  # the miscalibrated team pulls on its pins
     evaluation = json.loads((out / "evaluation.json").read_text())
-    assert evaluation["policy"]["episodes"] == evaluation["hqp"]["episodes"] == 1
-    assert "| HQP alone" in (out / "evaluation.md").read_text()
+    for name in ("policy", "hqp", "oracle"):
+        for key in ("success_rate", "mean_time_to_goal", "mean_pin_force", "max_pin_force"):
+            assert key in evaluation[name]
+        assert "cost_sum" in evaluation[name]
 
 
-def test_n_robots_reaches_the_environment_only_for_random_scenarios():
-    fixed = TrainConfig(scenario="sim2", n_robots=5).environment_kwargs
-    assert "n_robots" not in fixed
-    env = make_env("hqp_env/Transport-v0", **fixed)
-    assert env.action_space.shape == (12,)  # sim2's six robots
-    assert TrainConfig(scenario="random", n_robots=5).environment_kwargs["n_robots"] == 5
+def test_the_warmup_trains_the_critic_only(tmp_path):
+    settings = {**TINY, "timesteps": 128, "warmup_steps": 1000, "eval_freq": 0}
+    settings.update(checkpoint_freq=0, final_eval_episodes=0, out=str(tmp_path))
+    config = resolve_config(ENV_ID, "residual", settings, SHORT)
+    run = train_ppo.train(config)
+    trained = PPO.load(run.model_path, device="cpu")
+    initial = PPO(
+        "MlpPolicy",
+        make_env(ENV_ID, **config.environment_kwargs),
+        device="cpu",
+        **config.ppo_kwargs,
+    )  # the same seed: the same initial weights
+    # the actor is where it started: its hidden layers, the zeroed head and the log-std
+    for name, parameter in initial.policy.mlp_extractor.policy_net.named_parameters():
+        trained_parameter = trained.policy.mlp_extractor.policy_net.get_parameter(name)
+        torch.testing.assert_close(trained_parameter, parameter)
+    assert torch.count_nonzero(trained.policy.action_net.weight) == 0
+    assert torch.count_nonzero(trained.policy.action_net.bias) == 0
+    torch.testing.assert_close(trained.policy.log_std, initial.policy.log_std)
+    # the critic learned
+    assert not torch.equal(trained.policy.value_net.weight, initial.policy.value_net.weight)
+    assert all(p.requires_grad for p in actor_parameters(trained))
 
 
-def test_saved_model_loads_and_acts_in_the_action_space(tiny_run):
+def test_resume_continues_from_a_checkpoint_with_its_statistics(tiny_run, tmp_path):
+    config, _ = tiny_run
+    checkpoint = Path(config.out) / "checkpoints" / "rl_model_128_steps.zip"
+    resumed = TrainConfig(**{**config.to_json(), "out": str(tmp_path), "final_eval_episodes": 0})
+    run = train_ppo.train(resumed, resume=checkpoint)
+    model = PPO.load(run.model_path, device="cpu")
+    assert model.num_timesteps == 256
+    assert np.load(tmp_path / "evaluations.npz")["timesteps"].tolist() == [256]
+    with pytest.raises(FileNotFoundError, match="statistics"):
+        lonely = tmp_path / "lonely" / "rl_model_128_steps.zip"
+        lonely.parent.mkdir()
+        lonely.write_bytes(checkpoint.read_bytes())
+        train_ppo.train(resumed, resume=lonely)
+
+
+def test_normalization_paths_follow_the_model_names():
+    assert normalization_path("a/model.zip") == Path("a/vecnormalize.pkl")
+    assert normalization_path("a/best_model.zip") == Path("a/best_vecnormalize.pkl")
+    assert normalization_path("a/rl_model_40_steps.zip") == Path(
+        "a/rl_model_vecnormalize_40_steps.pkl"
+    )
+
+
+def test_saved_statistics_are_restored_and_change_the_actions(tiny_run, tmp_path):
+    """Save → load with statistics far from identity gives the same actions; without them,
+    other actions."""
     config, run = tiny_run
+    env = make_env(ENV_ID, **config.environment_kwargs)
+    statistics = load_normalization(Path(config.out) / "vecnormalize.pkl", env)
+    statistics.obs_rms.mean = np.linspace(-3, 3, env.observation_space.shape[0])
+    statistics.obs_rms.var = np.linspace(0.1, 9, env.observation_space.shape[0])
+    path = tmp_path / "vecnormalize.pkl"
+    statistics.save(str(path))
     model = PPO.load(run.model_path, device="cpu")
-    env = make_env(config.env_id, **config.environment_kwargs)
+    with torch.no_grad():  # a head that reacts to its input
+        model.policy.action_net.weight.normal_(0, 0.5)
+    restored = load_normalization(path, env)
+    np.testing.assert_array_equal(restored.obs_rms.mean, statistics.obs_rms.mean)
+    assert restored.training is False and restored.norm_reward is False
     observation, _ = env.reset(seed=3)
-    action, _ = model.predict(observation, deterministic=True)
-    assert action.shape == env.action_space.shape == (8,)
-    assert env.action_space.contains(action.astype(np.float32))
-    assert torch.allclose(model.policy.log_std, torch.full((8,), -2.0), atol=0.1)
+    with_statistics = model_policy(model, restored)(observation)
+    np.testing.assert_array_equal(with_statistics, model_policy(model, statistics)(observation))
+    assert not np.allclose(with_statistics, model_policy(model, None)(observation))
+    with path.open("rb") as handle:
+        assert isinstance(pickle.load(handle), VecNormalize)
 
 
-def test_zero_policy_evaluates_exactly_as_the_hqp(tiny_run):
-    _, run = tiny_run
+def test_the_zero_step_residual_policy_gives_the_hqp_actions(tmp_path):
+    config = resolve_config(
+        ENV_ID,
+        "residual",
+        {**TINY, "timesteps": 1, "eval_freq": 0, "checkpoint_freq": 0, "out": str(tmp_path)},
+        SHORT,
+    )
+    config = TrainConfig(**{**config.to_json(), "final_eval_episodes": 2})
+    run = train_ppo.train(config)
     model = PPO.load(run.model_path, device="cpu")
-    trained = evaluate_policy(model, "hqp_env/Transport-v0", RANDOM_SHORT, episodes=2, seed=5)
-    assert trained.policy.mean_return != trained.hqp.mean_return  # the residual acts
-    with torch.no_grad():
-        model.policy.action_net.weight.zero_()
-        model.policy.action_net.bias.zero_()
-    zero = evaluate_policy(model, "hqp_env/Transport-v0", RANDOM_SHORT, episodes=2, seed=5)
-    assert zero.policy == zero.hqp
-    assert zero.policy_episodes == zero.hqp_episodes
-    assert zero.hqp == trained.hqp  # the same seeded episodes every time
-    first, second = zero.hqp_episodes
-    assert (first.seed, second.seed) == (5, 6)
-    assert first.episode_return != second.episode_return  # two different random scenarios
-
-
-def test_direct_mode_is_compared_with_the_hqp_in_residual_mode(tiny_run):
-    _, run = tiny_run
-    model = PPO.load(run.model_path, device="cpu")
-    kwargs = {**RANDOM_SHORT, "action_mode": "direct", "time_limit": 1.0}
-    evaluation = evaluate_policy(model, "hqp_env/Transport-v0", kwargs, episodes=1, seed=5)
-    assert evaluation.hqp_action_mode == "residual"
-    assert evaluation.hqp.mean_return > evaluation.policy.mean_return  # near-zero direct: stop
+    env = make_env(ENV_ID, **config.environment_kwargs)
+    statistics = load_normalization(tmp_path / "vecnormalize.pkl", env)
+    observation, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(model_policy(model, statistics)(observation), 0.0)
+    evaluation = run.evaluation
+    assert evaluation.policy_episodes == evaluation.hqp_episodes  # the HQP, bit for bit
+    assert evaluation.oracle.mean_pin_force < evaluation.hqp.mean_pin_force
 
 
 def test_evaluation_refuses_an_env_of_other_spaces(tiny_run):
     _, run = tiny_run
     model = PPO.load(run.model_path, device="cpu")
-    with pytest.raises(ValueError, match="robot count and obstacle_slots"):
-        evaluate_policy(model, "hqp_env/Transport-v0", {**RANDOM_SHORT, "n_robots": 5})
+    with pytest.raises(ValueError, match="history and privileged"):
+        evaluate_policy(model, ENV_ID, {"action_mode": "residual", "history": 1}, episodes=1)
+
+
+def test_evaluation_cli_runs_end_to_end(tiny_run, tmp_path, capsys):
+    _, run = tiny_run
+    out = tmp_path / "eval.json"
+    code = evaluate_cli.main(
+        ["--model", str(run.model_path), "--episodes", "2", "--seed", "100000", "--out", str(out)]
+    )
+    assert code == 0
+    result = json.loads(out.read_text())
+    assert result["seed"] == 100000 and result["env_kwargs"]["time_limit"] == 1.0
+    assert [e["seed"] for e in result["hqp_episodes"]] == [100000, 100001]
+    assert [e["seed"] for e in result["policy_episodes"]] == [100000, 100001]
+    assert result["oracle"]["mean_pin_force"] < result["hqp"]["mean_pin_force"]
+    assert "radius oracle" in capsys.readouterr().out
+
+
+def test_evaluation_cli_needs_the_statistics_of_a_normalised_model(tiny_run, tmp_path, capsys):
+    config, run = tiny_run
+    lonely = tmp_path / "model.zip"
+    lonely.write_bytes(run.model_path.read_bytes())
+    (tmp_path / "config.json").write_text((Path(config.out) / "config.json").read_text())
+    with pytest.raises(SystemExit) as exit_info:
+        evaluate_cli.main(["--model", str(lonely)])
+    assert exit_info.value.code == 2
+    assert "vecnormalize.pkl is missing" in capsys.readouterr().err
+
+
+def test_zero_policy_plays_zeros():
+    env = make_env(ENV_ID)
+    action = zero_policy(env)(None)
+    assert action.shape == (8,) and not action.any()
 
 
 def test_env_kwargs_are_yaml_values():
@@ -136,9 +265,11 @@ def test_env_kwargs_are_yaml_values():
         (["--env-kwarg", "time_limit=[1,"], "is not a YAML value"),
         (["--env-kwarg", "wobble=1"], "unknown environment keyword 'wobble'"),
         (["--env-kwarg", "time_limit=-1"], "time_limit must be finite and > 0"),
-        (["--env-kwarg", "scenario=sim2"], "have their own options"),
+        (["--env-kwarg", "action_mode=direct"], "has its own option"),
+        (["--scenario", "sim2", "--env-kwarg", "scenario=sim1"], "given both"),
         (["--env-id", "hqp_env/Nothing-v0"], "Nothing"),
         (["--n-steps", "16", "--batch-size", "64", "--n-envs", "1"], "batch_size (64) must be"),
+        (["--resume", "nowhere.zip"], "no checkpoint nowhere.zip"),
     ],
 )
 def test_bad_training_arguments_exit_2_with_a_message(arguments, message, tmp_path, capsys):
@@ -147,46 +278,3 @@ def test_bad_training_arguments_exit_2_with_a_message(arguments, message, tmp_pa
     assert exit_info.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
-
-
-def test_evaluation_of_a_missing_model_exits_2(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        evaluate_cli.main(["--model", str(tmp_path / "model.zip")])
-    assert exit_info.value.code == 2
-    assert "no model file" in capsys.readouterr().err
-
-
-def test_train_command_with_two_subprocess_envs_then_evaluate(tmp_path, capsys):
-    out = tmp_path / "run"
-    command = [
-        sys.executable, "-m", "agents.train_ppo", "--scenario", "random", "--n-envs", "2",
-        "--timesteps", "256", "--n-steps", "128", "--batch-size", "64", "--n-epochs", "1",
-        "--env-kwarg", "time_limit=2", "--eval-episodes", "1", "--quiet", "--out", str(out),
-    ]  # fmt: skip
-    environment = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
-    done = subprocess.run(
-        command, cwd=ROOT, env=environment, capture_output=True, text=True, timeout=120
-    )
-    assert done.returncode == 0, done.stderr
-    assert "trained 256 steps" in done.stdout and "| PPO (residual" in done.stdout
-    assert load_run_config(out / "model.zip") == TrainConfig(
-        scenario="random",
-        n_envs=2,
-        timesteps=256,
-        n_steps=128,
-        batch_size=64,
-        n_epochs=1,
-        env_kwargs={"time_limit": 2},
-        eval_episodes=1,
-        out=str(out),
-    )
-    for rank in (0, 1):
-        assert read_csv(out / "monitor" / f"{rank}.monitor.csv", skip=1)
-    target = tmp_path / "eval" / "result.json"
-    code = evaluate_cli.main(
-        ["--model", str(out / "model.zip"), "--episodes", "2", "--seed", "7", "--out", str(target)]
-    )
-    assert code == 0
-    result = json.loads(target.read_text())
-    assert [episode["seed"] for episode in result["hqp_episodes"]] == [7, 8]
-    assert "| HQP alone (a = 0, residual)" in capsys.readouterr().out

@@ -20,6 +20,7 @@ import numpy as np
 import pymunk
 
 from hqp_env.envs.actions import largest_speeds
+from hqp_env.envs.plant_draws import checked_ranges
 from hqp_env.envs.reward import RewardWeights
 from hqp_env.params import ControllerParams
 from hqp_env.world import RobotSpec, World
@@ -120,6 +121,11 @@ class EpisodeConfig:
             reset for ``"random"``. The observation's goal block and the progress reward then
             refer to the tracked target, the next waypoint while there is one (its heading
             the goal's). Off by default.
+        history: H >= 0, the past control periods of every robot's action, command and
+            achieved motion added to its observation (:mod:`hqp_env.envs.history`), what a
+            policy needs to identify an unknown plant online; 0 (default) adds none.
+        privileged: add every robot's true plant (wheel-radius ratio, actuator lag,
+            traction) to its observation, for an upper bound or a teacher; off by default.
     """
 
     start: Literal["carrying", "mission"] = "carrying"
@@ -131,6 +137,8 @@ class EpisodeConfig:
     formation_limit: float = 0.25
     terminate_on_collision: bool = True
     planner: bool = False
+    history: int = 0
+    privileged: bool = False
 
     def __post_init__(self) -> None:
         if self.start not in START_MODES:
@@ -148,7 +156,7 @@ class EpisodeConfig:
                 check_positive(scale[1], "action_scale[1]", unit="rad/s"),
             )
             object.__setattr__(self, "action_scale", pair)
-        for name, low in (("n_robots", 3), ("obstacle_slots", 1)):
+        for name, low in (("n_robots", 3), ("obstacle_slots", 1), ("history", 0)):
             value = getattr(self, name)
             if name == "n_robots" and value is None:
                 continue
@@ -159,7 +167,7 @@ class EpisodeConfig:
             object.__setattr__(self, "time_limit", limit)
         formation_limit = check_positive(self.formation_limit, "formation_limit", unit="m")
         object.__setattr__(self, "formation_limit", formation_limit)
-        for name in ("terminate_on_collision", "planner"):
+        for name in ("terminate_on_collision", "planner", "privileged"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
@@ -211,6 +219,10 @@ class PlantOptions:
         controller: :class:`~hqp_env.params.ControllerParams` overrides by field name (e.g.
             ``{"carry_threshold": 0.1}``), merged over the scenario's own and validated by
             the :class:`~hqp_env.scenarios.Scenario`; they win over the noise rule.
+        plant_ranges: a new plant at every reset: ``{field: [low, high]}`` for any of
+            ``wheel_radius_ratio``, ``actuator_lag`` [s] and ``traction_scale``, each robot's
+            value drawn from U[low, high] (:mod:`hqp_env.envs.plant_draws`); a drawn field
+            replaces the fixed keyword of the same name. ``None`` (default): no draws.
     """
 
     disturbances: Literal["scenario", "disturbed"] = "scenario"
@@ -220,6 +232,7 @@ class PlantOptions:
     position_noise: float | None = None
     heading_noise: float | None = None
     controller: Mapping[str, Any] | None = None
+    plant_ranges: Mapping[str, Sequence[float]] | None = None
 
     def __post_init__(self) -> None:
         if self.disturbances not in ("scenario", "disturbed"):
@@ -232,21 +245,30 @@ class PlantOptions:
                 "controller must be a mapping of ControllerParams fields to values, e.g. "
                 f"{{'carry_threshold': 0.1}}, got {self.controller!r}"
             )
-        for item in fields(self)[1:-1]:
-            value = getattr(self, item.name)
+        for name in _PLANT_AND_NOISE:
+            value = getattr(self, name)
             if isinstance(value, np.ndarray):
-                object.__setattr__(self, item.name, value.tolist())
+                object.__setattr__(self, name, value.tolist())
+        if self.plant_ranges is not None:
+            object.__setattr__(self, "plant_ranges", checked_ranges(self.plant_ranges))
 
     def overrides(self) -> dict[str, Any]:
         """The plant and noise fields that change the scenario, the preset's first."""
         values: dict[str, Any] = dict(DISTURBED_PRESET) if self.disturbances == "disturbed" else {}
-        for item in fields(self)[1:-1]:
-            value = getattr(self, item.name)
+        for name in _PLANT_AND_NOISE:
+            value = getattr(self, name)
             if value is not None:
-                values[item.name] = value
+                values[name] = value
         return values
 
 
+_PLANT_AND_NOISE = (
+    "actuator_lag",
+    "wheel_radius_ratio",
+    "traction_scale",
+    "position_noise",
+    "heading_noise",
+)
 _GROUPS = (EpisodeConfig, PlantOptions, RewardWeights)
 
 

@@ -36,6 +36,7 @@ import numpy as np
 from hqp_env.controller import ControlOutput, Stage
 from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
+from hqp_env.envs.history import HISTORY_FEATURES, PLANT_FEATURES, RobotHistory, plant_features
 from hqp_env.envs.observation import FeatureBuilder, Features
 from hqp_env.envs.reward import (
     RewardWeights,
@@ -116,6 +117,25 @@ class TransportCore:
         self._goals_reached = 0
         self._lowest_error = math.inf
         self._distance = 0.0
+        self._history = RobotHistory(self.n, episode.history, largest_speeds(self.source.params))
+        self._plant: np.ndarray | None = None
+
+    @property
+    def extra_width(self) -> int:
+        """Numbers added to every robot's observation: 8 per past period, 3 if privileged."""
+        privileged = PLANT_FEATURES if self.episode.privileged else 0
+        return HISTORY_FEATURES * self.episode.history + privileged
+
+    @property
+    def action_scale(self) -> np.ndarray:
+        """(s_v [m/s], s_ω [rad/s]) that an action of 1 stands for.
+
+        Raises:
+            RuntimeError: before the first :meth:`reset`.
+        """
+        if self._actions is None:
+            raise RuntimeError("the environment has no episode yet; call reset()")
+        return self._actions.scale.copy()
 
     @property
     def simulation(self) -> TransportSimulation:
@@ -166,6 +186,9 @@ class TransportCore:
         self._lowest_error = start_error
         self._distance = self._target_distance(points)
         self._features = None
+        self._history.clear()
+        if self.episode.privileged:
+            self._plant = plant_features(scenario.disturbances, self.n)
         self.finished = False
         return {
             "stage": _STAGE_NAMES[self.output.stage],
@@ -178,12 +201,14 @@ class TransportCore:
         """Apply a checked (n, 2) action for one control period.
 
         The info holds the reward components (``progress``, ``formation``, ``pin_force``,
-        ``collision``, ``success``; their sum is the reward), ``cost`` (1.0 at a contact or
-        a formation breach, else 0.0), ``is_success``, ``collided``, ``formation_breach``,
-        ``formation_error`` (true ||d - d*|| [m]), ``stage`` (``"S1"`` or ``"S2"``, the
-        stage that produced the period's command), ``goals_reached``, ``fallback`` (the
-        controller's solver failed, or in ``safe_residual`` mode the tracking QP did, and a
-        zero command was sent) and ``time`` [s]. All are plain Python values.
+        ``collision``, ``success``, ``duration``; their sum is the reward), ``cost`` (1.0 at
+        a contact or a formation breach, else 0.0), ``is_success``, ``collided``,
+        ``formation_breach``, ``formation_error`` (true ||d - d*|| [m]),
+        ``payload_mounted``, ``mean_pin_force`` (the team's mean pin force [N] at the
+        period's end, 0 unmounted), ``stage`` (``"S1"`` or ``"S2"``, the stage that produced the
+        period's command), ``goals_reached``, ``fallback`` (the controller's solver failed, or
+        in ``safe_residual`` mode the tracking QP did, and a zero command was sent) and ``time``
+        [s]. All are plain Python values.
 
         Raises:
             RuntimeError: before :meth:`reset` or after the episode has ended.
@@ -195,9 +220,12 @@ class TransportCore:
         assert output is not None and self._actions is not None
         commands, track_failed = self._actions.commands(action, output, simulation.controller)
         record = simulation.advance(commands)
+        readout = record.readout
+        self._history.record(
+            action, commands, readout.poses, readout.velocities, readout.wheel_slip
+        )
         self._steps += 1
         self._goals_reached += record.goal_reached
-        readout = record.readout
         collided = readout.contacts.count > 0
         succeeded = simulation.done
         error = record.formation_error
@@ -205,13 +233,14 @@ class TransportCore:
         breach = error_norm > self._lowest_error + self.episode.formation_limit
         self._lowest_error = min(self._lowest_error, error_norm)
         distance = navigation_distance(record.navigation_error, self.weights.heading_length)
+        team_pin_force = mean_pin_force(readout.pin_forces)
         terms = reward_terms(
             self.weights,
             dt=readout.time - record.time,
             distance_before=self._distance,
             distance_after=distance,
             formation_error=error_norm,
-            pin_force=mean_pin_force(readout.pin_forces),
+            pin_force=team_pin_force,
             collided=collided,
             succeeded=succeeded,
         )
@@ -235,6 +264,8 @@ class TransportCore:
             "goals_reached": self._goals_reached,
             "fallback": output.fallback or track_failed,
             "time": readout.time,
+            "payload_mounted": readout.pin_forces is not None,
+            "mean_pin_force": team_pin_force,
         }
         return StepOutcome(float(sum(terms.values())), terminated, truncated, info)
 
@@ -249,6 +280,18 @@ class TransportCore:
             assert self._builder is not None
             self._features = self._builder.features(simulation, self.output)
         return self._features
+
+    def robot_extras(self) -> np.ndarray | None:
+        """Every robot's history, then its privileged plant, (n, :attr:`extra_width`).
+
+        ``None`` when :attr:`extra_width` is 0 (:mod:`hqp_env.envs.history`).
+        """
+        if self.extra_width == 0:
+            return None
+        parts = [self._history.rows()]
+        if self._plant is not None:
+            parts.append(self._plant)
+        return np.hstack(parts)
 
     def _target_distance(self, points: np.ndarray) -> float:
         """D [m] of the current target at true offset points ``points``."""

@@ -13,6 +13,11 @@ goal                 4       the goal block
 stage                1       1 in S2, 0 in S1
 ===================  ======  ==================================================
 
+With ``history`` or ``privileged`` on, every robot has e more numbers
+(:meth:`~hqp_env.envs.core.TransportCore.robot_extras`, :mod:`hqp_env.envs.history`): the
+centralised observation ends with robot 0's e numbers, then robot 1's, ... (n e in all), and
+robot i's local observation ends with its own e.
+
 Local, for robot i, size 10 + 3 k + 4 (n - 1) + 5:
 
 ===================  ========  ================================================
@@ -52,14 +57,14 @@ __all__ = [
 ]
 
 
-def centralised_size(n: int, slots: int) -> int:
-    """Length of the centralised observation for n robots and k slots."""
-    return n * (ROBOT_FEATURES + SLOT_SIZE) + SLOT_SIZE * slots + 5
+def centralised_size(n: int, slots: int, extra: int = 0) -> int:
+    """Length of the centralised observation for n robots, k slots and e extras per robot."""
+    return n * (ROBOT_FEATURES + SLOT_SIZE + extra) + SLOT_SIZE * slots + 5
 
 
-def local_size(n: int, slots: int) -> int:
-    """Length of each local observation for n robots and k slots."""
-    return ROBOT_FEATURES + SLOT_SIZE * slots + 4 * (n - 1) + 5
+def local_size(n: int, slots: int, extra: int = 0) -> int:
+    """Length of each local observation for n robots, k slots and e extras per robot."""
+    return ROBOT_FEATURES + SLOT_SIZE * slots + 4 * (n - 1) + 5 + extra
 
 
 def _bounded(vector: np.ndarray) -> np.ndarray:
@@ -84,10 +89,19 @@ def _centralised_index(n: int, slots: int) -> np.ndarray:
     return index
 
 
-def centralised_observation(features: Features) -> np.ndarray:
-    """The centralised observation (module table), float32."""
+def centralised_observation(features: Features, extras: np.ndarray | None = None) -> np.ndarray:
+    """The centralised observation (module table), float32.
+
+    Args:
+        features: the state's features.
+        extras: every robot's extra numbers, (n, e), appended robot after robot; ``None``
+            for none.
+    """
     n, slots = features.n, features.slots
-    return _bounded(features.values[_centralised_index(n, slots)])
+    vector = features.values[_centralised_index(n, slots)]
+    if extras is not None:
+        vector = np.concatenate((vector, extras.ravel()))
+    return _bounded(vector)
 
 
 def others_index(n: int) -> np.ndarray:
@@ -119,10 +133,11 @@ def _local_index(n: int, slots: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return index, others, columns
 
 
-def local_observations(features: Features) -> np.ndarray:
+def local_observations(features: Features, extras: np.ndarray | None = None) -> np.ndarray:
     """Every robot's local observation (module table), one row each, float32 (n, size).
 
-    Gathered from :attr:`Features.values` in one indexing, then the relative positions.
+    Gathered from :attr:`Features.values` in one indexing, then the relative positions;
+    robot i's ``extras[i]`` (its e extra numbers, ``None`` for none) are appended.
     """
     n, slots = features.n, features.slots
     index, others, columns = _local_index(n, slots)
@@ -130,4 +145,6 @@ def local_observations(features: Features) -> np.ndarray:
     positions = features.positions
     relative = (positions[others] - positions[:, None]) / TEAM_SCALE
     rows[:, columns] = relative.reshape(n, -1)
+    if extras is not None:
+        rows = np.hstack((rows, extras))
     return _bounded(rows)

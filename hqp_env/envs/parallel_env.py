@@ -88,17 +88,17 @@ class TransportParallelEnv(CoreAdapter, ParallelEnv):
         **options: Any,
     ) -> None:
         super().__init__(scenario, action_mode, render_mode, render_width, render_height, **options)
-        n, slots = self._core.n, self._core.episode.obstacle_slots
+        n, slots, extra = self._core.n, self._core.episode.obstacle_slots, self._core.extra_width
         self.possible_agents = [f"robot_{index}" for index in range(n)]
         self.agents: list[str] = []
         self._observation_space = spaces.Box(
-            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (local_size(n, slots),), np.float32
+            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (local_size(n, slots, extra),), np.float32
         )
         self._action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_spaces = dict.fromkeys(self.possible_agents, self._observation_space)
         self.action_spaces = dict.fromkeys(self.possible_agents, self._action_space)
         self.state_space = spaces.Box(
-            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
+            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots, extra),), np.float32
         )
         self._np_random: np.random.Generator | None = None
 
@@ -165,8 +165,8 @@ class TransportParallelEnv(CoreAdapter, ParallelEnv):
         Raises:
             RuntimeError: before the first :meth:`reset`.
         """
-        return centralised_observation(self._core.features())
+        return centralised_observation(self._core.features(), self._core.robot_extras())
 
     def _observations(self) -> dict[str, np.ndarray]:
-        rows = local_observations(self._core.features())
+        rows = local_observations(self._core.features(), self._core.robot_extras())
         return dict(zip(self.possible_agents, rows, strict=True))

@@ -12,6 +12,26 @@ ENV_IDS = {
     "hqp_env/Transport-v0": {},
     "hqp_env/TransportDisturbed-v0": {"scenario": "sim2", "disturbances": "disturbed"},
     "hqp_env/TransportMission-v0": {"start": "mission"},
+    "hqp_env/TransportMiscalibrated-v0": {
+        "scenario": "random",
+        "wheel_radius_ratio": (1.10, 0.90, 1.05, 0.95),
+        "actuator_lag": 0.0,
+        "traction_scale": 1.0,
+        "history": 3,
+        "pin_force_weight": 1.0,
+        "time_penalty": 0.2,
+    },
+    "hqp_env/TransportRandomPlant-v0": {
+        "scenario": "random",
+        "plant_ranges": {
+            "wheel_radius_ratio": (0.9, 1.1),
+            "actuator_lag": (0.0, 0.2),
+            "traction_scale": (0.6, 1.0),
+        },
+        "history": 3,
+        "pin_force_weight": 1.0,
+        "time_penalty": 0.2,
+    },
 }
 """Registered ids and the keywords each sets (see :class:`~hqp_env.envs.TransportEnv`).
 
@@ -20,7 +40,15 @@ ENV_IDS = {
 wheel commands, and with it the ``experiment`` scenario's 0.034 m localisation noise, so on
 ``experiment`` the "disturbed" HQP would fight its own pins less than the nominal one (mean
 pin force 77 N against 180 N). Without noise the preset only makes things worse: larger pin
-forces and wheel slip. A ``scenario`` keyword still overrides the default."""
+forces and wheel slip. A ``scenario`` keyword still overrides the default.
+
+``TransportMiscalibrated-v0`` and ``TransportRandomPlant-v0`` are the tasks with headroom
+for a residual policy: a plant the HQP does not know, a history of commands and achieved
+motion in the observation to identify it, and a reward that sees it. The pin-force weight
+w_F = 1 per second at 100 N makes the HQP's pin-force penalty on the miscalibrated plant
+about 9 per episode (48 N over 19 s), comparable to the success bonus of 10, and the radius
+oracle's about 4; the time penalty of 0.2 per second (about 4 per episode) makes a slower
+team pay for the pin force it saves."""
 
 
 def register_envs() -> None:

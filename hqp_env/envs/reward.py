@@ -12,6 +12,7 @@ component      value
 ``collision``  -w_c if anything touched during the period (robot or payload with an
                obstacle, robot with robot), else 0
 ``success``    w_s in the period that reaches the last goal, else 0
+``duration``   -w_t dt, a time penalty: dawdling is not free (0 unless ``time_penalty``)
 =============  =========================================================================
 
 The reward is their sum. The safety ``cost`` (for constrained RL) is 1 in a period with a
@@ -53,6 +54,7 @@ class RewardWeights:
         pin_force_weight: w_F, penalty per second at a mean pin force of 100 N [1/s].
         collision_penalty: w_c, penalty of a period with a contact.
         success_bonus: w_s, bonus for reaching the last goal.
+        time_penalty: w_t, penalty per second of the episode [1/s].
     """
 
     progress_weight: float = 1.0
@@ -61,6 +63,7 @@ class RewardWeights:
     pin_force_weight: float = 0.05
     collision_penalty: float = 10.0
     success_bonus: float = 10.0
+    time_penalty: float = 0.0
 
     def __post_init__(self) -> None:
         names = tuple(item.name for item in fields(self))
@@ -112,4 +115,5 @@ def reward_terms(
         "pin_force": -weights.pin_force_weight * pin_force / FORCE_SCALE * dt,
         "collision": -weights.collision_penalty if collided else 0.0,
         "success": weights.success_bonus if succeeded else 0.0,
+        "duration": -weights.time_penalty * dt,
     }

@@ -24,6 +24,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hqp_env.envs.config import PlantOptions
+from hqp_env.envs.plant_draws import draw_plant
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
 from hqp_env.planning import plan_waypoints
@@ -205,14 +206,31 @@ class ScenarioSource:
     def draw(self, rng: np.random.Generator) -> EpisodeScenario:
         """The next episode's scenario (the same one unless ``spec`` is ``"random"``).
 
+        A random scenario is drawn from ``rng`` first, then (with ``plant_ranges``) the
+        episode's plant (:func:`~hqp_env.envs.plant_draws.draw_plant`).
+
         Raises:
             ValueError: with the planner, for a random scenario with a leg that has no path.
         """
         if self._fixed is not None:
-            return self._fixed
-        seed = int(rng.integers(_SEED_BOUND))
-        scenario = _prepared(random_scenario(seed, n_robots=self.n), self._start, self._plant)
-        return self._with_waypoints(scenario)
+            episode = self._fixed
+        else:
+            seed = int(rng.integers(_SEED_BOUND))
+            scenario = _prepared(random_scenario(seed, n_robots=self.n), self._start, self._plant)
+            episode = self._with_waypoints(scenario)
+        ranges = self._plant.plant_ranges
+        if not ranges:
+            return episode
+        scenario = episode.scenario
+        base = scenario.disturbances
+        drawn = {
+            "actuator_lag": base.actuator_lag,
+            "wheel_radius_ratio": base.wheel_radius_ratio,
+            "traction_scale": base.traction_scale,
+            **draw_plant(ranges, self.n, rng),
+        }
+        plant = Disturbances(**drawn)
+        return EpisodeScenario(scenario.with_changes(disturbances=plant), episode.waypoints)
 
     def _with_waypoints(self, scenario: Scenario) -> EpisodeScenario:
         return EpisodeScenario(scenario, _planned(scenario) if self._planner else None)

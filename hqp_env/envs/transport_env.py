@@ -76,6 +76,23 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     | 13n + 3k + 2, 3 | 2 | cos, sin of wrap(ψ_t - ψ) | - |
     | 13n + 3k + 4 | 1 | stage: 1 in S2 (carrying), 0 in S1 (forming) | - |
 
+    With ``history=H`` (and ``privileged=True``) every robot has e = 8H (+ 3) more numbers,
+    appended after the stage, robot after robot (13n + 3k + 5 + n e in all); with
+    j = 13n + 3k + 5 + e i + 8h the start of robot i's period h (h = 0: the last one):
+
+    | index | size | observation | unit |
+    |---|---|---|---|
+    | j + 0, 1 | 2 | the action (a_v, a_ω) of robot i, h periods ago | - |
+    | j + 2, 3 | 2 | the command (v, ω) sent to it then | v_max, ω_max |
+    | j + 4, 5 | 2 | its forward speed and turn rate at that period's end | v_max, ω_max |
+    | j + 6, 7 | 2 | its left and right wheel slip then (rim minus ground speed) | 0.1 m/s |
+    | 13n + 3k + 5 + e i + 8H + 0..2 | 3 | privileged: (ρ_i - 1) / 0.1, τ_i / 0.1 s, κ_i | - |
+
+    ρ_i is robot i's true wheel-radius ratio, τ_i its actuator lag, κ_i its traction scale;
+    periods before the first are zeros. Mounted, the pins make every robot move with the
+    team, so a wrong radius shows in the wheel slip, not in the motion
+    (:mod:`hqp_env.envs.history`).
+
     d is an obstacle's signed distance, ρ the sensor range; an empty slot is (0, 0, 0). The
     target t is the goal being tracked, or with ``planner=True`` the waypoint before it
     (heading ψ_t the goal's). The state is the true one; only the HQP's command is computed
@@ -85,9 +102,10 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
 
     The sum of ``progress`` (w_p per metre of progress of ||p_c - p_t|| + L_ψ |ψ - ψ_t|),
     ``formation`` (-w_f ||d - d*|| / 0.1 m per second), ``pin_force`` (-w_F mean pin force
-    / 100 N per second), ``collision`` (-w_c per period with a contact) and ``success``
-    (w_s at the last goal); each is in ``info``, with a safety ``cost`` (1 at a contact or
-    a formation breach) and ``is_success``. See :mod:`hqp_env.envs.reward`.
+    / 100 N per second), ``collision`` (-w_c per period with a contact), ``success``
+    (w_s at the last goal) and ``duration`` (-w_t per second); each is in ``info``, with the
+    team's mean pin force [N] (``mean_pin_force``), ``payload_mounted``, a safety ``cost``
+    (1 at a contact or a formation breach) and ``is_success``. See :mod:`hqp_env.envs.reward`.
 
     ## Starting State
 
@@ -134,26 +152,42 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
       (``"scenario"`` or the ``"disturbed"`` plant preset: 0.3 s lag, wheel radii ±5 %,
       half the traction, no noise), ``actuator_lag`` [s],
       ``wheel_radius_ratio``, ``traction_scale``, ``position_noise`` [m], ``heading_noise``
-      [rad]. A noise keyword raises the scenario's S1/S2 switch thresholds to at least
-      carry = 1.3 √(2m) σ and reform = 3 √(2m) σ (m = n(n-1)/2, σ = √(σ_p² + (l σ_θ)²);
-      :mod:`hqp_env.envs.scenario_source`), so that the noise does not make the stage
-      chatter.
+      [rad], ``plant_ranges`` (a new plant per reset: ``{field: [low, high]}``, each robot's
+      value drawn from U[low, high] with the env's ``np_random``,
+      :mod:`hqp_env.envs.plant_draws`). A noise keyword raises the scenario's S1/S2 switch
+      thresholds to at least carry = 1.3 √(2m) σ and reform = 3 √(2m) σ (m = n(n-1)/2,
+      σ = √(σ_p² + (l σ_θ)²); :mod:`hqp_env.envs.scenario_source`), so that the noise does
+      not make the stage chatter.
     - ``controller``: a mapping of :class:`~hqp_env.params.ControllerParams` overrides
       (e.g. ``{"carry_threshold": 0.1, "reform_threshold": 0.3}``), merged over the
       scenario's own and validated by it; explicit values win over the noise rule.
+    - Observation keywords: ``history`` (0: past periods of action, command and achieved
+      motion per robot) and ``privileged`` (False: the true plant per robot).
     - Reward keywords (:class:`~hqp_env.envs.reward.RewardWeights`): ``progress_weight``
       (1), ``heading_length`` (1 m/rad), ``formation_weight`` (1), ``pin_force_weight``
-      (0.05), ``collision_penalty`` (10), ``success_bonus`` (10).
+      (0.05), ``collision_penalty`` (10), ``success_bonus`` (10), ``time_penalty`` (0).
 
     Registered variants: ``hqp_env/Transport-v0``; ``hqp_env/TransportDisturbed-v0``
     (``disturbances="disturbed"`` on the noise-free ``sim2`` by default: the lag would filter
     ``experiment``'s localisation noise and make the HQP look better, see
     :data:`~hqp_env.envs.registration.ENV_IDS`); ``hqp_env/TransportMission-v0``
-    (``start="mission"``).
+    (``start="mission"``). Two tasks with headroom for a residual policy, where the plant is
+    not the one the HQP assumes (random 4-robot scenarios, ``history=3``,
+    ``pin_force_weight=1``, ``time_penalty=0.2``):
+    ``hqp_env/TransportMiscalibrated-v0`` (wheel-radius ratios 1.10, 0.90, 1.05, 0.95,
+    repeating over the team; no lag, nominal traction) and
+    ``hqp_env/TransportRandomPlant-v0`` (a new plant per reset, per robot: ratio U[0.9, 1.1],
+    lag U[0, 0.2] s, traction U[0.6, 1.0]). On both the HQP alone fights its own pins: its
+    mean pin force is about 48 N and 34 N, against 21 N and 20 N for the HQP that knows the
+    radii (:class:`~baselines.oracle.RadiusOracle`), and its pin-force penalty (about 9 and
+    6 per episode) is comparable to the success bonus (10).
 
     ## Version History
 
-    - v0: initial version.
+    - v0: initial version. ``TransportMiscalibrated-v0`` and ``TransportRandomPlant-v0``
+      were added at v0 with the ``history``, ``privileged``, ``plant_ranges`` and
+      ``time_penalty`` keywords; the existing ids keep their defaults (no history, no
+      time penalty), so their behaviour is unchanged.
 
     Raises:
         ValueError: for an unknown keyword, action mode or render mode, or a bad value.
@@ -175,8 +209,9 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     ) -> None:
         super().__init__(scenario, action_mode, render_mode, render_width, render_height, **options)
         n, slots = self._core.n, self._core.episode.obstacle_slots
+        size = centralised_size(n, slots, self._core.extra_width)
         self.observation_space = spaces.Box(
-            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (centralised_size(n, slots),), np.float32
+            -OBSERVATION_LIMIT, OBSERVATION_LIMIT, (size,), np.float32
         )
         self.action_space = spaces.Box(-1.0, 1.0, (2 * n,), np.float32)
 
@@ -199,7 +234,7 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
         self._renderer.reset()
         if self.render_mode == "human":
             self.render()
-        return centralised_observation(self._core.features()), info
+        return self._observation(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply an action for one control period (see the class doc).
@@ -212,5 +247,8 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
         outcome = self._core.step(checked_action(action, self._core.n))
         if self.render_mode == "human":
             self.render()
-        observation = centralised_observation(self._core.features())
+        observation = self._observation()
         return observation, outcome.reward, outcome.terminated, outcome.truncated, outcome.info
+
+    def _observation(self) -> np.ndarray:
+        return centralised_observation(self._core.features(), self._core.robot_extras())

@@ -1,0 +1,82 @@
+# PPO hyperparameters per environment id, in rl-zoo3's conventions: every key other than
+# those listed below is an argument of stable_baselines3.PPO(...). Read with yaml.safe_load
+# (no eval): policy_kwargs is a mapping.
+#
+#   n_envs          parallel environments (SubprocVecEnv when > 1)
+#   n_timesteps     training env steps, summed over the envs
+#   policy          the SB3 policy class name
+#   normalize       VecNormalize arguments (false: none); the reward is never normalised in
+#                   the evaluation
+#   env_kwargs      environment keywords of this agent (the action scale of a residual)
+#   zero_head       zero action_net's weight and bias: the residual starts exactly at 0
+#   warmup_steps    critic warm-up: the actor is frozen (only the value net learns) for this
+#                   many env steps
+#   action_modes    per action mode, settings that differ (merged over the ones above)
+#
+# `python -m agents.train_ppo` takes these for its --env-id and --action-mode; options given
+# on the command line win. An id without an entry takes `default`.
+
+default:
+  n_envs: 2
+  n_timesteps: 100000
+  policy: MlpPolicy
+  normalize: false
+  zero_head: true
+  warmup_steps: 0
+  env_kwargs: {}
+  learning_rate: 3.0e-4
+  n_steps: 1024
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs:
+    log_std_init: -2.0
+    net_arch: [64, 64]
+  action_modes:
+    direct:
+      zero_head: false
+      policy_kwargs:
+        log_std_init: -0.5
+        net_arch: [64, 64]
+
+hqp_env/TransportMiscalibrated-v0: &plant_task
+  n_envs: 1
+  n_timesteps: 300000
+  policy: MlpPolicy
+  normalize:
+    norm_obs: true
+    norm_reward: false
+    clip_obs: 10.0
+    # added to the variance: a feature nearly constant in training (the stage, the cosines
+    # of small angles) is scaled by at most 10 instead of turning its jitter into noise
+    epsilon: 0.01
+  zero_head: true
+  warmup_steps: 10000
+  env_kwargs:
+    action_scale: [0.2, 0.7]
+  learning_rate: 3.0e-4
+  n_steps: 1024
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs:
+    log_std_init: -2.0
+    net_arch: [128, 128]
+  action_modes:
+    direct:
+      # plain PPO: the command itself, at the full speeds, from a random start
+      env_kwargs: {}
+      zero_head: false
+      warmup_steps: 0
+      policy_kwargs:
+        log_std_init: -0.5
+        net_arch: [128, 128]
+
+hqp_env/TransportRandomPlant-v0: *plant_task

@@ -1,0 +1,285 @@
+"""The residual-RL study behind the README's table (``make rl-results``).
+
+Usage::
+
+    python -m agents.study train --jobs 2        # every missing seed, two runs side by side
+    python -m agents.study evaluate --episodes 50
+    python -m agents.study report
+    python -m agents.study all                   # the three in turn
+
+The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter file's
+``n_timesteps``), on the training seeds fixed in advance (0, 1, 2, ...):
+
+- on ``hqp_env/TransportMiscalibrated-v0``: residual PPO (5 seeds), safe-residual PPO
+  (3 seeds) and plain PPO (``direct``, 3 seeds);
+- on ``hqp_env/TransportRandomPlant-v0``: residual PPO (5 seeds).
+
+**train** runs :mod:`agents.train_ppo` for every (task, method, seed) whose
+``results/rl/<task>/<method>/seed<k>/model.zip`` is missing, logging under
+``runs/study/`` (git-ignored), and as each run ends copies its small artifacts, the final
+``model.zip``, ``vecnormalize.pkl``, ``config.json`` and ``evaluations.npz`` (the
+EvalCallback's validation curve), to the results folder, so that a study cut short keeps
+every finished seed and the next call trains only what is missing. No run is ever trained
+with a privileged observation.
+
+**evaluate** runs every committed policy, and once per task the HQP alone and the radius
+oracle, on ``--episodes`` test episodes from seed 100000 (:data:`~agents.config.TEST_SEED`),
+disjoint from the training and validation seeds, and writes ``summary.json`` beside each
+policy and ``references.json`` per task.
+
+**report** aggregates across seeds with rliable: the interquartile mean (IQM) and its 95 %
+stratified-bootstrap interval of each method's mean pin force as a fraction of the HQP's
+on the same episodes, with the success rate, time to goal, p95 and max pin force and the
+safety cost, the HQP and the oracle beside; it writes ``results/rl/summary.json`` and
+``summary.md`` and the learning curves ``docs/rl/curves_<task>.png`` (IQM over seeds of the
+validation pin force against env steps, with its 95 % band).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from agents.config import TEST_SEED
+from hqp_env.world.specs import check_count
+
+__all__ = ["RESULTS", "STUDY", "StudyRun", "main", "missing_runs", "study_runs"]
+
+RESULTS = Path("results/rl")
+"""The committed results: one folder per task, method and seed."""
+LOGS = Path("runs/study")
+"""The runs' full output (checkpoints, tensorboard, monitors; git-ignored)."""
+ARTIFACTS = ("model.zip", "vecnormalize.pkl", "config.json", "evaluations.npz")
+"""What is copied from a finished run into its results folder."""
+
+STUDY: dict[str, dict[str, int]] = {
+    "hqp_env/TransportMiscalibrated-v0": {"residual": 5, "safe_residual": 3, "direct": 3},
+    "hqp_env/TransportRandomPlant-v0": {"residual": 5},
+}
+"""Task → method (the action mode) → number of training seeds (0, 1, ...)."""
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """One training run of the study.
+
+    Attributes:
+        env_id: the task.
+        method: the action mode (``residual``, ``safe_residual``, ``direct``).
+        seed: the training seed.
+    """
+
+    env_id: str
+    method: str
+    seed: int
+
+    @property
+    def task(self) -> str:
+        """The env id without its namespace (``TransportMiscalibrated-v0``)."""
+        return self.env_id.split("/")[-1]
+
+    @property
+    def results(self) -> Path:
+        """``results/rl/<task>/<method>/seed<k>``."""
+        return RESULTS / self.task / self.method / f"seed{self.seed}"
+
+    @property
+    def logs(self) -> Path:
+        """``runs/study/<task>/<method>/seed<k>``."""
+        return LOGS / self.task / self.method / f"seed{self.seed}"
+
+
+def study_runs() -> list[StudyRun]:
+    """Every run of :data:`STUDY`, seed-major so that a cut study has every method's seed 0."""
+    runs = [
+        StudyRun(env_id, method, seed)
+        for env_id, methods in STUDY.items()
+        for method, seeds in methods.items()
+        for seed in range(seeds)
+    ]
+    return sorted(runs, key=lambda run: run.seed)
+
+
+def missing_runs() -> list[StudyRun]:
+    """The runs whose final model is not in the results folder yet."""
+    return [run for run in study_runs() if not (run.results / "model.zip").is_file()]
+
+
+def _command(run: StudyRun, timesteps: int | None) -> list[str]:
+    command = [
+        sys.executable,
+        "-m",
+        "agents.train_ppo",
+        "--env-id",
+        run.env_id,
+        "--action-mode",
+        run.method,
+        "--seed",
+        str(run.seed),
+        "--out",
+        str(run.logs),
+        "--final-eval-episodes",
+        "0",
+    ]
+    if timesteps is not None:
+        command += ["--timesteps", str(timesteps)]
+    return command
+
+
+def _collect(run: StudyRun) -> None:
+    """Copy a finished run's artifacts into its results folder (the model last)."""
+    run.results.mkdir(parents=True, exist_ok=True)
+    for name in sorted(ARTIFACTS, key=lambda name: name == "model.zip"):
+        source = run.logs / name
+        if source.is_file():
+            shutil.copy2(source, run.results / name)
+
+
+def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
+    """Train every missing run, ``jobs`` at a time; return those that failed.
+
+    Each run's stdout and stderr go to ``runs/study/<task>/<method>/seed<k>.log``.
+    """
+    pending = missing_runs()
+    failed: list[StudyRun] = []
+    active: dict[subprocess.Popen, tuple[StudyRun, float]] = {}
+    environment = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    while pending or active:
+        while pending and len(active) < jobs:
+            run = pending.pop(0)
+            run.logs.parent.mkdir(parents=True, exist_ok=True)
+            log = run.logs.with_suffix(".log").open("w")
+            process = subprocess.Popen(
+                _command(run, timesteps), stdout=log, stderr=subprocess.STDOUT, env=environment
+            )
+            active[process] = (run, time.perf_counter())
+            print(f"started {run.task} {run.method} seed {run.seed}", flush=True)
+        time.sleep(2.0)
+        for process in [process for process in active if process.poll() is not None]:
+            run, start = active.pop(process)
+            if process.returncode == 0 and (run.logs / "model.zip").is_file():
+                _collect(run)
+                print(
+                    f"finished {run.task} {run.method} seed {run.seed} in "
+                    f"{time.perf_counter() - start:.0f} s",
+                    flush=True,
+                )
+            else:
+                failed.append(run)
+                print(
+                    f"FAILED {run.task} {run.method} seed {run.seed} (exit "
+                    f"{process.returncode}); see {run.logs.with_suffix('.log')}",
+                    flush=True,
+                )
+    return failed
+
+
+def evaluate(episodes: int) -> None:
+    """Evaluate every committed policy and, once per task, the HQP and the oracle."""
+    from stable_baselines3 import PPO
+
+    from agents.config import load_run_config
+    from agents.envs import make_env
+    from agents.episodes import run_episodes, summarise, zero_policy
+    from agents.evaluate_policy import load_normalization, model_policy
+    from baselines.oracle import RadiusOracle
+
+    for env_id in STUDY:
+        task = env_id.split("/")[-1]
+        env = make_env(env_id)
+        references = {
+            "episodes": episodes,
+            "seed": TEST_SEED,
+            "hqp": run_episodes(env, zero_policy(env), episodes, TEST_SEED),
+            "oracle": run_episodes(env, RadiusOracle(env), episodes, TEST_SEED),
+        }
+        env.close()
+        record = {
+            "env_id": env_id,
+            "episodes": episodes,
+            "seed": TEST_SEED,
+            **{
+                name: {
+                    "metrics": asdict(summarise(references[name])),
+                    "episodes": [asdict(e) for e in references[name]],
+                }
+                for name in ("hqp", "oracle")
+            },
+        }
+        (RESULTS / task).mkdir(parents=True, exist_ok=True)
+        (RESULTS / task / "references.json").write_text(json.dumps(record, indent=2) + "\n")
+        print(f"{task}: HQP and oracle on {episodes} test episodes", flush=True)
+    for run in study_runs():
+        model_path = run.results / "model.zip"
+        if not model_path.is_file():
+            continue
+        config = load_run_config(model_path)
+        env = make_env(config.env_id, **config.environment_kwargs)
+        statistics = (
+            load_normalization(run.results / "vecnormalize.pkl", env)
+            if config.normalize is not None
+            else None
+        )
+        model = PPO.load(model_path, device="cpu")
+        policy_runs = run_episodes(env, model_policy(model, statistics), episodes, TEST_SEED)
+        env.close()
+        summary = {
+            "env_id": run.env_id,
+            "method": run.method,
+            "seed": run.seed,
+            "privileged": config.privileged,
+            "timesteps": config.timesteps,
+            "episodes": episodes,
+            "test_seed": TEST_SEED,
+            "metrics": asdict(summarise(policy_runs)),
+            "episode_mean_pin_forces": [e.mean_pin_force for e in policy_runs],
+        }
+        (run.results / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        print(f"evaluated {run.task} {run.method} seed {run.seed}", flush=True)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line interface of the module docstring."""
+    parser = argparse.ArgumentParser(prog="python -m agents.study", description=__doc__)
+    parser.add_argument("stage", choices=("train", "evaluate", "report", "all"))
+    parser.add_argument("--jobs", type=int, default=2, help="training runs side by side")
+    parser.add_argument("--episodes", type=int, default=50, help="test episodes per policy")
+    parser.add_argument(
+        "--timesteps", type=int, help="training steps per run (default: the YAML's budget)"
+    )
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the stage(s); return the exit code (1 if a training run failed)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        jobs = check_count(args.jobs, "--jobs", 1)
+        episodes = check_count(args.episodes, "--episodes", 1)
+        if args.timesteps is not None:
+            check_count(args.timesteps, "--timesteps", 1)
+    except ValueError as error:
+        parser.error(str(error))
+    failed: list[StudyRun] = []
+    if args.stage in ("train", "all"):
+        failed = train(jobs, args.timesteps)
+    if args.stage in ("evaluate", "all"):
+        evaluate(episodes)
+    if args.stage in ("report", "all"):
+        from agents.study_report import write_report
+
+        write_report(RESULTS, Path("docs/rl"))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
