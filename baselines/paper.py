@@ -1,4 +1,4 @@
-"""The numbers Koung et al. (RA-L 2021) report, to set beside ours (method.md section 7).
+"""The numbers Koung et al. (RA-L 2021) report, to set beside ours (docs/method.md §7).
 
 The paper gives most results as plots; these are the values its text states. ``None`` where
 it states nothing for a metric.

@@ -1,4 +1,4 @@
-r"""Unicycle kinematics of the offset point and of the wheels (method.md sections 1 and 5).
+r"""Unicycle kinematics of the offset point and of the wheels (docs/method.md §1 and §5).
 
 Conventions: a pose is (x, y, θ) of the robot centre [m, m, rad]; a command is u = (v, ω)
 [m/s, rad/s]; arrays of n robots have shape (n, 3) and (n, 2), and a stacked command vector is

@@ -1,7 +1,7 @@
 """Physical and controller parameters, in one documented place.
 
 Every number the controller uses lives in :class:`ControllerParams`. Husky values come from
-Clearpath's description package (method.md section 5); values the paper does not give are this
+Clearpath's description package (docs/method.md §5); values the paper does not give are this
 project's choices and are marked *ours*.
 """
 

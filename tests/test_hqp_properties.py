@@ -85,7 +85,7 @@ def pseudo_inverse(M, cutoff):
 
 def reference_optima(levels, G, h):
     """Each level's optimal (violation, residual) from plain full-space QPs (no null space, no
-    closed form): an independent formulation of method.md §6. The optima of the levels above
+    closed form): an independent formulation of docs/method.md §6. The optima of the levels above
     are kept as A_j x = A_j x_j and C_j x <= d_j + w_j + 1e-8."""
     n_x = G.shape[1]
     eq_A, eq_b = np.zeros((0, n_x)), np.zeros(0)

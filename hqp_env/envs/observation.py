@@ -1,7 +1,7 @@
 r"""Observations in the formation frame, normalised to order 1.
 
 The formation frame F has its origin at the centroid p_c of the true offset points and its
-yaw ψ is the formation's (method.md section 3), so that robot i's desired place in it is
+yaw ψ is the formation's (docs/method.md §3), so that robot i's desired place in it is
 q_i - q̄; vectors are expressed in F by R(ψ)ᵀ. Everything is taken from the true state after
 the last period (the world's readout), except the HQP's command, which the controller
 computes from the poses it sees (with the scenario's localisation noise). Obstacles are

@@ -1,6 +1,6 @@
 r"""The compiled closed-form descent through the levels of a hierarchical QP.
 
-The solver's state between levels (method.md section 6, see :mod:`hqp_env.hqp.solver`) is a
+The solver's state between levels (docs/method.md §6, see :mod:`hqp_env.hqp.solver`) is a
 point \bar x, an orthonormal basis N (n_x, r) of the directions that keep the optima above, and
 the inequalities kept so far with the bound each may reach. Level k's closed-form step is
 

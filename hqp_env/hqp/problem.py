@@ -15,7 +15,7 @@ class Level(NamedTuple):
 
     Either pair may be absent: a level with only (C, d) asks for its inequalities alone, a
     level with only (A, b) for its objective alone. The inequalities are soft in the sense of
-    method.md section 6: they hold whenever the levels above and the hard constraints allow,
+    docs/method.md §6: they hold whenever the levels above and the hard constraints allow,
     and otherwise their least-squares violation is taken, before ||A x - b||² is minimised.
 
     Attributes:

@@ -1,7 +1,7 @@
 r"""Hierarchical QP with soft inequalities, solved level by level in the null space above.
 
 Levels k = 1..K, in priority order, each "minimise ||A_k x - b_k||² subject to C_k x <= d_k"
-(paper eq. 23), and hard constraints G x <= h at every level (method.md section 6). Level k
+(paper eq. 23), and hard constraints G x <= h at every level (docs/method.md §6). Level k
 works on the set the levels above leave:
 
 .. math::
@@ -15,8 +15,8 @@ are the inequalities above that hold. Within the level, first the least-squares 
 
 is settled (zero whenever the inequalities can hold). w* is unique and every minimiser has
 C_i x = d_i + w*_i on each violated row, so those rows join the equalities (N shrinks to their
-null space) and the rows that hold join C_S: this is C_k x <= d_k + w*_k of method.md, without
-the degenerate, zero-width inequality sets that stall an interior-point solver. Then
+null space) and the rows that hold join C_S: this is C_k x <= d_k + w*_k of docs/method.md
+§6, without the degenerate, zero-width inequality sets that stall an interior-point solver. Then
 ||A_k x - b_k||² is minimised. So an inequality never gives way to the objective of its own
 level, and an infeasible one degrades to its least-squares violation. After the last level a
 final stage picks the minimum-norm x among all optima (the paper's pseudo-inverse).

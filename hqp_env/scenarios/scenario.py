@@ -7,7 +7,7 @@ by :class:`~hqp_env.params.ControllerParams`, and the geometry by pymunk queries
 (:mod:`hqp_env.scenarios.geometry`): no two start footprints overlap, no start footprint meets
 an obstacle, and no offset point of a goal formation lies inside an obstacle.
 
-Conventions (method.md): SI units, angles in radians; a robot pose (x, y, θ) is that of the
+Conventions (docs/method.md): SI units, angles in radians; a robot pose (x, y, θ) is that of the
 robot centre; goals are formation poses (x, y, ψ), (x, y) the centroid of the offset points and
 ψ = θ_c - θ_0, so the desired shape itself has ψ = 0.
 """

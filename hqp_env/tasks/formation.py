@@ -1,4 +1,4 @@
-r"""Rigid formation from inter-distances (paper eqs. 7-10, method.md section 2).
+r"""Rigid formation from inter-distances (paper eqs. 7-10, docs/method.md §2).
 
 For an edge (i, j), d_ij = ||p_j - p_i|| and
 

@@ -1,11 +1,11 @@
-r"""Centroid and heading navigation (paper eqs. 11-16, method.md section 3).
+r"""Centroid and heading navigation (paper eqs. 11-16, docs/method.md §3).
 
 With weights a_i (Σ a_i = 1, not all 1/n), w_i = a_i - 1/n, S = Σ w_i p_i and
 
 .. math:: p_c = \frac1n \sum p_i, \qquad θ_c = \operatorname{atan2}(S_y, S_x),
           \qquad \frac{∂θ_c}{∂(x_j, y_j)} = \frac{w_j}{S_x^2 + S_y^2} (-S_y, S_x).
 
-Formation-frame convention (*ours*, method.md section 3): the frame's origin is the centroid and
+Formation-frame convention (*ours*, docs/method.md §3): the frame's origin is the centroid and
 its yaw is ψ = θ_c - θ_0, θ_0 being θ_c of the desired shape. Goals are formation poses
 (x, y, ψ) [m, m, rad]; the heading error is wrapped to (-π, π].
 """

@@ -1,4 +1,4 @@
-r"""Individual and team obstacle avoidance (paper eqs. 17-20, method.md section 4).
+r"""Individual and team obstacle avoidance (paper eqs. 17-20, docs/method.md §4).
 
 A sensed obstacle is given by its closest point to a query point, the signed distance d_o
 (negative inside the obstacle) and the unit normal n_o, the direction in which the distance

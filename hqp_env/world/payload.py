@@ -3,7 +3,7 @@ r"""The payload: a rectangular plate pinned at every robot's offset point.
 When mounted, the plate is placed at rest over the formation: in a frame whose yaw ψ is the
 circular mean of the robot headings, ψ = atan2(Σ sin θ_i, Σ cos θ_i), it covers the bounding
 box of the offset points p_i plus a margin on every side. One ``PivotJoint`` per robot (a
-revolute joint about the vertical axis, method.md section 1) joins the robot body at
+revolute joint about the vertical axis, docs/method.md §1) joins the robot body at
 (l, 0) in the robot frame to the plate at the same world point, so the pins start with no
 error. The pins keep pymunk's default error correction and unlimited force. The plate's pose
 and the pins' forces are read with the robots' state (``WheelDrive.carry``).

@@ -2,7 +2,7 @@ r"""Signed distances from query points to circles and convex polygons, compiled.
 
 For a query point p and a convex part, the reading is the closest point p_o on the part's
 boundary, the signed distance d_o = ±||p - p_o|| (negative inside) and the unit normal n_o in
-which the distance grows (method.md section 4):
+which the distance grows (docs/method.md §4):
 
 - circle of centre c and radius r, δ = p - c: p_o = c + δ (r / ||δ||), d_o = ||δ|| - r,
   n_o = δ / ||δ|| (straight up, (0, 1), when ||δ|| <= ``NORMAL_EPSILON``);

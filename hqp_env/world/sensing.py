@@ -2,7 +2,7 @@ r"""Obstacle sensing by compiled point queries (:mod:`hqp_env.world.point_querie
 
 For a query point p and an obstacle, the reading is the closest point p_o on the obstacle's
 boundary, the signed distance d_o (negative inside) and the unit normal n_o in which the
-distance grows (method.md section 4), as Chipmunk's point query (pymunk's
+distance grows (docs/method.md §4), as Chipmunk's point query (pymunk's
 ``Shape.point_query``) gives them, bit for bit. An obstacle of several convex parts gives the
 reading of its part with the smallest d_o (the first such part on a tie).
 

@@ -1,4 +1,4 @@
-r"""From commanded (v, ω) to the speeds the wheels really turn at (method.md section 5).
+r"""From commanded (v, ω) to the speeds the wheels really turn at (docs/method.md §5).
 
 For each robot and control period of length T, with r the assumed wheel radius and b the
 full track (:class:`~hqp_env.params.ControllerParams`):

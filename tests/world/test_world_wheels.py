@@ -1,4 +1,4 @@
-"""Wheel saturation (method.md section 5) and the plant disturbances."""
+"""Wheel saturation (docs/method.md §5) and the plant disturbances."""
 
 import math
 
