@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench rl-results clean
 
 $(VENV)/.core: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,12 @@ test: $(VENV)/.dev
 bench: $(VENV)/.core
 	for script in control_step world_step mission env_step; do \
 		OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/$$script.py || exit 1; done
+
+# The residual-RL study behind the README's table: trains every seed not yet in results/rl/
+# (two runs side by side), evaluates every policy, the HQP and the oracle on 50 test episodes,
+# and writes the rliable aggregates and the learning curves (docs/rl/).
+rl-results: $(VENV)/.dev
+	OPENBLAS_NUM_THREADS=1 $(PY) -m agents.study all --jobs 2 --episodes 50
 
 clean:
 	rm -rf $(VENV)

@@ -1,12 +1,24 @@
-"""The Gymnasium ids of the transport environment."""
+"""The ids of the transport environment, in Gymnasium's registry and in PettingZoo's.
+
+``gym.make(id, **kwargs)`` builds the centralised :class:`~hqp_env.envs.TransportEnv`;
+``pettingzoo.make("parallel", id, **kwargs)`` the parallel environment, one agent per robot
+(:func:`hqp_env.transport_v0.parallel_env`), and ``pettingzoo.make("aec", id, **kwargs)`` its
+AEC form (:func:`hqp_env.transport_v0.env`). Every id sets the same keywords in the three.
+PettingZoo's registry exists from pettingzoo 1.28 (the floor in pyproject).
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
+import pettingzoo
 
 __all__ = ["ENV_IDS", "register_envs"]
 
 ENTRY_POINT = "hqp_env.envs.transport_env:TransportEnv"
+PETTINGZOO_ENTRY_POINTS = {
+    "parallel": "hqp_env.transport_v0:parallel_env",
+    "aec": "hqp_env.transport_v0:env",
+}
 
 ENV_IDS = {
     "hqp_env/Transport-v0": {},
@@ -52,7 +64,11 @@ team pay for the pin force it saves."""
 
 
 def register_envs() -> None:
-    """Register :data:`ENV_IDS` with Gymnasium (ids already registered are left alone)."""
+    """Register :data:`ENV_IDS` with Gymnasium and PettingZoo (registered ids are left alone)."""
     for env_id, kwargs in ENV_IDS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs))
+        for kind, entry_point in PETTINGZOO_ENTRY_POINTS.items():
+            registry = pettingzoo.parallel_registry if kind == "parallel" else pettingzoo.aec_registry
+            if env_id not in registry:
+                pettingzoo.register(kind, env_id, entry_point=entry_point, kwargs=dict(kwargs))

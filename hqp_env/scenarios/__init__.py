@@ -4,7 +4,8 @@ Build a :class:`Scenario` in Python, load one from a file (:func:`load_scenario`
 built-in (:func:`builtin_scenario`: ``sim1``, ``sim2``, ``experiment``, ``u_trap``) or draw a
 random one (:func:`random_scenario`); :func:`resolve_scenario` accepts any of these forms.
 Every scenario is validated when it is built, and bad input raises ValueError naming the key
-and the fix.
+and the fix; so does an impossible mission: a start or a goal whose team footprint (robot
+bodies, payload plate) overlaps an obstacle, or a sensing range too short for the team.
 
 File format (YAML for .yaml/.yml, JSON for .json), SI units, angles in radians::
 
@@ -24,7 +25,7 @@ File format (YAML for .yaml/.yml, JSON for .json), SI units, angles in radians::
     time_limit: 200.0                   # null: derived from the path (Scenario.duration)
     controller: {position_gain: 0.5}    # any ControllerParams fields
     payload_mounted: false
-    sensor_range: 3.0
+    sensor_range: null                  # null: team safety distance + 1 m (Scenario)
     seed: 0
     name: experiment
 

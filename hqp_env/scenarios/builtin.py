@@ -18,7 +18,9 @@ the straight centroid path (start centroid, goal 1, goal 2, ...) keeps from ever
 clearance the rigid team and its payload plate need,
 max(R + 0.8 m, √2 (R + payload margin)) with R the team radius
 (:func:`~hqp_env.scenarios.geometry.passing_clearance`), and every obstacle lies within the
-3 m sensing range of that path: a reactive controller can pass them without leaving it.
+3 m sensing range of that path: a reactive controller can pass them without leaving it. The
+built-ins set that 3 m range explicitly (the default, derived from the team, would be 3.42 m
+for the square and 3.55 m for the pentagon).
 
 ``experiment`` raises the S1/S2 switch thresholds (``carry_threshold`` 0.15 m,
 ``reform_threshold`` 0.35 m, *ours*): with 0.034 m of noise on every position the observed

@@ -18,8 +18,9 @@ r"""Random scenarios that a reactive controller can complete.
    (:func:`~hqp_env.scenarios.geometry.passing_clearance`); a draw that comes closer than h to
    the path (pymunk segment query) is drawn again.
 
-The corridor keeps the start footprints and the goal formation clear of the obstacles, and the
-resulting :class:`~hqp_env.scenarios.Scenario` validates them again. The sensing range is
+The corridor keeps the start footprints and the goal's team footprint (the plate, and the
+robots at any heading) clear of the obstacles, and the resulting
+:class:`~hqp_env.scenarios.Scenario` validates them again. The sensing range is
 ``SENSOR_RANGE``, or c + ``SENSOR_MARGIN`` where that is larger, so that the team senses an
 obstacle before its safety distance c is reached.
 """
@@ -33,7 +34,7 @@ import numpy as np
 from hqp_env.kinematics import offset_points
 from hqp_env.params import ControllerParams
 from hqp_env.scenarios.geometry import ObstacleMap, passing_clearance, placed_shape
-from hqp_env.scenarios.scenario import Scenario
+from hqp_env.scenarios.scenario import SENSOR_MARGIN, Scenario
 from hqp_env.tasks import NavigationTask
 from hqp_env.world.obstacles import Box, Circle, Obstacle
 from hqp_env.world.payload import PayloadSpec
@@ -44,10 +45,11 @@ __all__ = ["random_scenario"]
 
 _HEADING_JITTER = 0.2  # [rad], largest deviation of a start heading from the formation's
 _ATTEMPTS = 1000
-#: Sensing range [m] (*ours*): 3 m, or the passing clearance plus SENSOR_MARGIN for large
-#: teams, so obstacles are sensed before the team safety distance is reached.
+#: Sensing range [m] (*ours*): 3 m, or the passing clearance plus SENSOR_MARGIN (1 m, the
+#: margin of a Scenario's default range) for large teams, so obstacles are sensed before the
+#: team safety distance is reached. Set explicitly: for teams whose clearance is under 2 m, it
+#: is larger than the default.
 SENSOR_RANGE = 3.0
-SENSOR_MARGIN = 1.0
 
 
 def _interval(value: tuple[float, float], name: str) -> tuple[float, float]:

@@ -140,7 +140,9 @@ class ObstacleMap:
             if isinstance(part, pymunk.Circle):
                 depth = part.radius - shape.point_query(part.offset).distance
             else:
-                depth = -min((point.distance for point in info.contact_point_set.points), default=0.0)
+                depth = -min(
+                    (point.distance for point in info.contact_point_set.points), default=0.0
+                )
             index = self._obstacle_of_shape[part]
             depths[index] = max(depths.get(index, 0.0), depth, 0.0)
         return dict(sorted(depths.items()))

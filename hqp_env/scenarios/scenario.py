@@ -4,8 +4,23 @@ A :class:`Scenario` is checked when it is built, whether in Python, from a dict 
 shapes and weights by the tasks (:class:`~hqp_env.tasks.FormationTask`,
 :class:`~hqp_env.tasks.NavigationTask`), obstacles by their own classes, controller overrides
 by :class:`~hqp_env.params.ControllerParams`, and the geometry by pymunk queries
-(:mod:`hqp_env.scenarios.geometry`): no two start footprints overlap, no start footprint meets
-an obstacle, and no offset point of a goal formation lies inside an obstacle.
+(:mod:`hqp_env.scenarios.geometry`), so that an impossible mission fails at load rather than
+running its whole duration:
+
+- no two start footprints overlap;
+- no start footprint meets an obstacle, nor, when the payload starts mounted, the plate the
+  world mounts at the start (the desired shape placed at the start formation pose);
+- no goal's team footprint meets an obstacle: the payload plate over the desired shape
+  placed at the goal pose, and around each of its offset points the disc that holds the
+  robot's body at any heading (:func:`~hqp_env.scenarios.geometry.body_reach`, 0.751 m for a
+  Husky: the robots turn about their pins, and a goal pose does not fix their headings);
+- with obstacles, the sensing range exceeds the team safety distance d_st.
+
+The error says which start or goal, which obstacle, and by how much they overlap [m].
+
+The sensing range defaults to d_st + :data:`SENSOR_MARGIN` (1 m): wide teams get a range that
+fits them, and an explicit ``sensor_range`` at most d_st is refused with the smallest valid
+value.
 
 Conventions (docs/method.md): SI units, angles in radians; a robot pose (x, y, θ) is that of the
 robot centre; goals are formation poses (x, y, ψ), (x, y) the centroid of the offset points and
@@ -36,10 +51,12 @@ from hqp_env.scenarios.codec import (
 )
 from hqp_env.scenarios.geometry import (
     ObstacleMap,
+    body_reach,
     footprint,
     overlapping_footprints,
     passing_clearance,
     placed_shape,
+    plate_footprint,
 )
 from hqp_env.scenarios.thresholds import raised_thresholds
 from hqp_env.tasks import FormationTask, NavigationTask, wrap_angle
@@ -49,7 +66,14 @@ from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec
 from hqp_env.world.specs import check_count, check_positive
 
-__all__ = ["FORMING_TIME", "NOMINAL_SPEED", "NOMINAL_TURN_RATE", "Noise", "Scenario"]
+__all__ = [
+    "FORMING_TIME",
+    "NOMINAL_SPEED",
+    "NOMINAL_TURN_RATE",
+    "SENSOR_MARGIN",
+    "Noise",
+    "Scenario",
+]
 
 FORMING_TIME = 60.0
 """Allowance [s] for forming (S1) and settling in the default duration. *Ours*."""
@@ -57,6 +81,17 @@ NOMINAL_SPEED = 0.25
 """Centroid speed [m/s] the default duration assumes. *Ours*."""
 NOMINAL_TURN_RATE = 0.15
 """Formation turn rate [rad/s] the default duration assumes. *Ours*."""
+SENSOR_MARGIN = 1.0
+"""How far [m] beyond the team safety distance d_st the default sensing range reaches. *Ours*.
+
+The team avoidance row, ḋ_o >= -λ_ot (d_o - d_st), lets the centroid approach an obstacle
+that has just come into range (d_o = sensor_range) at λ_ot (sensor_range - d_st), i.e.
+λ_ot times this margin. With the default gain λ_ot = 1/s and a 1 m margin that is 1 m/s, above
+the team's top speed (the Husky's 6 rad/s at the 0.1651 m wheel radius: 0.99 m/s), so an
+obstacle coming into range never asks the team to brake at once: its row comes in without a
+jump in the command. It is also the margin of :func:`~hqp_env.scenarios.random_scenario`.
+With a smaller ``team_avoidance_gain``, set a larger ``sensor_range`` for the same effect.
+"""
 
 
 @dataclass(frozen=True)
@@ -127,7 +162,11 @@ class Scenario:
             stored as a read-only mapping.
         payload_mounted: start in S2 with the payload already pinned; the start offset points
             must then be in the desired shape (||d - d*|| < ``carry_threshold``).
-        sensor_range: obstacle sensing range [m], > 0.
+        sensor_range: obstacle sensing range ρ [m], > 0. ``None`` (the default) derives it
+            from the team, d_st + :data:`SENSOR_MARGIN` with d_st the team safety distance of
+            :attr:`params` (a team with d_st = 5.04 m gets 6.04 m); after construction
+            it is always a number. With obstacles, an explicit value must exceed d_st, or the
+            team would sense obstacles only once it is already closer than d_st.
         seed: seed (>= 0) of the localisation noise.
         name: a label for logs and files.
 
@@ -150,7 +189,7 @@ class Scenario:
     time_limit: float | None = None
     controller: Mapping[str, float | None] = field(default_factory=dict)
     payload_mounted: bool = False
-    sensor_range: float = 3.0
+    sensor_range: float | None = None
     seed: int = 0
     name: str = "custom"
 
@@ -158,6 +197,7 @@ class Scenario:
         self._check_arrays()
         self._check_settings()
         self._check_geometry()
+        self._check_sensor_range()
 
     def _set(self, name: str, value: object) -> None:
         object.__setattr__(self, name, value)
@@ -219,12 +259,12 @@ class Scenario:
                 "time_limit",
                 check_positive(self.time_limit, "time_limit", unit="s", hint="null derives one"),
             )
-        self._set(
-            "sensor_range",
-            check_positive(
-                self.sensor_range, "sensor_range", unit="m", hint="the obstacle sensing range"
-            ),
-        )
+        if self.sensor_range is not None:
+            hint = "the obstacle sensing range; null derives one from the team"
+            self._set(
+                "sensor_range",
+                check_positive(self.sensor_range, "sensor_range", unit="m", hint=hint),
+            )
         if not isinstance(self.payload_mounted, (bool, np.bool_)):
             raise ValueError(f"payload_mounted must be true or false, got {self.payload_mounted!r}")
         self._set("payload_mounted", bool(self.payload_mounted))
@@ -245,36 +285,90 @@ class Scenario:
             )
         obstacles = ObstacleMap(self.obstacles)
         for index, pose in enumerate(self.robots):
-            for hit in obstacles.touching(footprint(pose, robot)):
+            for hit, depth in obstacles.overlaps(footprint(pose, robot)).items():
                 raise ValueError(
                     f"robot {index}'s footprint at {pose.tolist()} meets obstacles[{hit}] "
-                    f"{self.obstacles[hit]}; move the robot or the obstacle"
+                    f"{self.obstacles[hit]} at the start: they overlap by {_depth(depth)}; "
+                    "move the robot or the obstacle"
                 )
+        if self.payload_mounted:
+            self._check_mounted_start(obstacles)
         for number, goal in enumerate(self.goals):
-            for index, point in enumerate(placed_shape(self.shape, goal)):
-                for hit in obstacles.containing(point):
-                    raise ValueError(
-                        f"goals[{number}] {goal.tolist()} puts robot {index}'s offset point at "
-                        f"{point.round(3).tolist()} inside obstacles[{hit}] "
-                        f"{self.obstacles[hit]}; move the goal or the obstacle"
-                    )
+            self._check_goal(number, goal, obstacles, robot)
+
+    def _check_mounted_start(self, obstacles: ObstacleMap) -> None:
+        """The start offset points are in the shape, and the plate mounted there is clear."""
+        _, distance_errors = FormationTask(self.shape).evaluate(self._start_points())
+        error = float(np.linalg.norm(distance_errors))
+        threshold = self.params.carry_threshold
+        if error >= threshold:
+            raise ValueError(
+                f"payload_mounted is true but the start offset points are not in the desired "
+                f"shape (||d - d*|| = {error:.3g} m, carry_threshold {threshold} m); place "
+                "the robots in the shape or set payload_mounted to false to form first"
+            )
+        start = NavigationTask(self.heading_weights, self.shape).formation_pose(
+            self._start_points()
+        )
+        plate = self._plate(start)
+        for hit, depth in obstacles.overlaps(plate).items():
+            raise ValueError(
+                f"the payload plate mounted at the start ({_plate_words(plate)}, over the "
+                f"desired shape at the start formation pose {start.round(3).tolist()}) meets "
+                f"obstacles[{hit}] {self.obstacles[hit]}: they overlap by {_depth(depth)}; move "
+                "the robots or the obstacle, or set payload_mounted to false to form first"
+            )
+
+    def _plate(self, pose: np.ndarray) -> Box:
+        """The plate the simulation mounts with the formation at pose (x, y, ψ)."""
+        holes = placed_shape(self.shape, pose)
+        return plate_footprint(holes, float(pose[2]), self.params.offset_length, self.payload)
+
+    def _check_goal(
+        self, number: int, goal: np.ndarray, obstacles: ObstacleMap, robot: RobotSpec
+    ) -> None:
+        """No obstacle meets the team's footprint at the goal pose (plate and robot discs)."""
+        reach = body_reach(robot, self.params.offset_length)
+        plate = self._plate(goal)
+        parts = [("the payload plate", obstacles.overlaps(plate))]
+        for index, point in enumerate(placed_shape(self.shape, goal)):
+            parts.append((f"robot {index}'s body", obstacles.disc_overlaps(point, reach)))
+        hits = sorted({hit for _, depths in parts for hit in depths})
+        if not hits:
+            return
+        hit = hits[0]
+        depths = ", ".join(
+            f"{label} {_depth(found[hit])}" for label, found in parts if hit in found
+        )
+        raise ValueError(
+            f"goals[{number}] {goal.tolist()} puts the team's footprint inside obstacles[{hit}] "
+            f"{self.obstacles[hit]}; overlap depths: {depths}. Move the goal or the obstacle "
+            f"(at a goal the footprint is the payload plate, {_plate_words(plate)}, and the "
+            f"{reach:.3f} m reach of each robot's body around its offset point, whatever its "
+            "heading)"
+        )
+
+    def _check_sensor_range(self) -> None:
+        """Derive the sensing range, or check that an explicit one exceeds d_st."""
         team_safety = self.params.team_safety_distance
+        assert team_safety is not None  # params derives it
+        derived = self.sensor_range is None
+        self._set("_derived_sensor_range", derived)
+        if derived:
+            self._set("sensor_range", team_safety + SENSOR_MARGIN)
+            return
         if self.obstacles and self.sensor_range <= team_safety:
+            smallest = math.floor(team_safety * 1000.0) / 1000.0 + 0.001
+            while round(smallest, 3) <= team_safety:  # float rounding
+                smallest += 0.001
             raise ValueError(
                 f"sensor_range ({self.sensor_range} m) must exceed the team safety distance "
-                f"({team_safety:.3g} m): obstacles would be sensed only once the team is already "
-                "too close to them; raise sensor_range"
+                f"({team_safety:.6g} m, the closest the centroid may come to an obstacle): "
+                "obstacles would be sensed only once the team is already too close to them. "
+                f"The smallest valid value, to the millimetre, is {round(smallest, 3)} m; omit "
+                "sensor_range (or give null) for the team's default, the safety distance + "
+                f"{SENSOR_MARGIN} m = {team_safety + SENSOR_MARGIN:.6g} m"
             )
-        if self.payload_mounted:
-            _, distance_errors = FormationTask(self.shape).evaluate(self._start_points())
-            error = float(np.linalg.norm(distance_errors))
-            threshold = self.params.carry_threshold
-            if error >= threshold:
-                raise ValueError(
-                    f"payload_mounted is true but the start offset points are not in the desired "
-                    f"shape (||d - d*|| = {error:.3g} m, carry_threshold {threshold} m); place "
-                    "the robots in the shape or set payload_mounted to false to form first"
-                )
 
     @property
     def n(self) -> int:
@@ -341,7 +435,10 @@ class Scenario:
         return True
 
     def to_dict(self) -> dict[str, Any]:
-        """The file form: plain lists, floats, ints, bools and strings (see the package doc)."""
+        """The file form: plain lists, floats, ints, bools and strings (see the package doc).
+
+        A sensing range derived from the team is written as null (derived again on loading).
+        """
         return {
             "robots": self.robots.tolist(),
             "shape": self.shape.tolist(),
@@ -354,7 +451,7 @@ class Scenario:
             "time_limit": self.time_limit,
             "controller": dict(self.controller),
             "payload_mounted": self.payload_mounted,
-            "sensor_range": self.sensor_range,
+            "sensor_range": None if self._derived_sensor_range else self.sensor_range,
             "seed": self.seed,
             "name": self.name,
         }
@@ -396,12 +493,30 @@ class Scenario:
         return cls(**given)
 
     def with_changes(self, **changes: Any) -> Scenario:
-        """A copy with some fields replaced, validated again (e.g. ``noise=Noise(0.034)``)."""
+        """A copy with some fields replaced, validated again (e.g. ``noise=Noise(0.034)``).
+
+        A sensing range derived from the team is derived again for the copy (a new shape or
+        safety distance gives a new range) unless ``sensor_range`` is among the changes.
+        """
         names = [item.name for item in fields(self)]
         for key in changes:
             if key not in names:
                 raise ValueError(f"unknown Scenario field {key!r}; fields: {', '.join(names)}")
+        if self._derived_sensor_range:
+            changes.setdefault("sensor_range", None)
         return dataclasses.replace(self, **changes)
+
+
+def _depth(depth: float) -> str:
+    """An overlap depth [m] in words."""
+    return f"{depth:.3f} m" if depth >= 5e-4 else f"{depth:.3f} m (they touch)"
+
+
+def _plate_words(plate: Box) -> str:
+    """The plate's size and pose in words."""
+    length, width = plate.size
+    x, y = plate.center
+    return f"{length:.3f} x {width:.3f} m at [{x:.3f}, {y:.3f}], yaw {plate.angle:.3f} rad"
 
 
 def _controller_overrides(overrides: object) -> _ReadOnlyMapping:

@@ -58,7 +58,7 @@ def test_weights_scale_their_components_and_zero_drops_them():
 
 
 def blocked_sim1():
-    return builtin_scenario("sim1").with_changes(obstacles=(Box((3.2, 0.0), (0.5, 4.0)),))
+    return builtin_scenario("sim1").with_changes(obstacles=(Box((3.2, 0.0), (0.5, 2.8)),))
 
 
 def test_a_collision_terminates_with_penalty_and_cost():

@@ -143,8 +143,8 @@ BAD = {
     ),
     "goal inside obstacle": (
         _obstacle({"box": {"center": [11.0, -1.0], "size": [0.5, 0.5]}}),
-        r"goals\[0\] \[10\.0, 0\.0, 0\.0\] puts robot 1's offset point at \[11\.0, -1\.0\] "
-        r"inside obstacles\[0\]",
+        r"goals\[0\] \[10\.0, 0\.0, 0\.0\] puts the team's footprint inside obstacles\[0\] "
+        r"Box.*overlap depths: the payload plate 0\.550 m, robot 1's body 1\.001 m",
     ),
     "negative noise": (
         _set("noise", {"position_std": -0.1}),
@@ -280,7 +280,7 @@ def test_controller_overrides_are_read_only_and_give_the_params(valid_data):
 
 def test_obstacles_must_be_sensed_before_the_team_safety_distance(valid_data):
     assert valid_data["obstacles"], "the check applies to scenarios with obstacles"
-    too_close = {**valid_data, "controller": {"team_safety_distance": 3.0}}
+    too_close = {**valid_data, "controller": {"team_safety_distance": 3.0}, "sensor_range": 3.0}
     with pytest.raises(ValueError, match=r"sensor_range \(3.0 m\) must exceed the team safety"):
         Scenario.from_dict(too_close)
     assert Scenario.from_dict({**too_close, "sensor_range": 4.0}).sensor_range == 4.0

@@ -28,3 +28,6 @@ noise: {position_std: 0.034, heading_std: 0.0}
 # a few steps once formed), back to S1 above 0.35 m (noise alone does not get there).
 controller: {carry_threshold: 0.15, reform_threshold: 0.35}
 payload_mounted: false
+# Obstacle sensing range, set explicitly (the default, the team safety distance + 1 m,
+# would be 3.42 m).
+sensor_range: 3.0

@@ -12,3 +12,6 @@ shape: [[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]]
 heading_weights: [0.5, 0.5, 0.0, 0.0]   # the two front robots: the heading points along +x
 goals: [[5.0, 3.0, 0.0]]
 payload_mounted: true                   # in the shape already: start in S2
+# Obstacle sensing range, set explicitly (the default, the team safety distance + 1 m,
+# would be 3.42 m).
+sensor_range: 3.0

@@ -29,3 +29,6 @@ obstacles:
   - box: {center: [7.5, -3.25], size: [1.0, 1.0]}
   - box: {center: [10.5, 3.45], size: [1.0, 1.0], angle: 0.7853981633974483}
 payload_mounted: false
+# Obstacle sensing range, set explicitly (the default, the team safety distance + 1 m,
+# would be 3.55 m).
+sensor_range: 3.0

@@ -15,3 +15,6 @@ obstacles:
   # Spans x in [4.5, 7.5], y in [-3, 3]; angle π turns the opening towards -x.
   - u_shape: {center: [6.0, 0.0], width: 6.0, depth: 3.0, thickness: 0.4, angle: 3.141592653589793}
 payload_mounted: true
+# Obstacle sensing range, set explicitly (the default, the team safety distance + 1 m,
+# would be 3.42 m).
+sensor_range: 3.0
