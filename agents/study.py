@@ -65,6 +65,17 @@ STUDY: dict[str, dict[str, int]] = {
     "hqp_env/TransportRandomPlant-v0": {"residual": 5},
 }
 """Task → method (the action mode) → number of training seeds (0, 1, ...)."""
+TRAINING_ORDER = (
+    ("hqp_env/TransportMiscalibrated-v0", "residual"),
+    ("hqp_env/TransportRandomPlant-v0", "residual"),
+    ("hqp_env/TransportMiscalibrated-v0", "safe_residual"),
+    ("hqp_env/TransportMiscalibrated-v0", "direct"),
+)
+"""The order the groups are trained in: the residual policies first."""
+EVAL_FREQ = 25_000
+"""Env steps between the EvalCallback's validation evaluations (the learning curves' points)."""
+EVAL_EPISODES = 10
+"""Validation episodes per evaluation."""
 
 
 @dataclass(frozen=True)
@@ -98,14 +109,14 @@ class StudyRun:
 
 
 def study_runs() -> list[StudyRun]:
-    """Every run of :data:`STUDY`, seed-major so that a cut study has every method's seed 0."""
+    """Every run of :data:`STUDY`, in :data:`TRAINING_ORDER` (a cut study has whole groups)."""
     runs = [
         StudyRun(env_id, method, seed)
         for env_id, methods in STUDY.items()
         for method, seeds in methods.items()
         for seed in range(seeds)
     ]
-    return sorted(runs, key=lambda run: run.seed)
+    return sorted(runs, key=lambda run: (TRAINING_ORDER.index((run.env_id, run.method)), run.seed))
 
 
 def missing_runs() -> list[StudyRun]:
@@ -128,6 +139,10 @@ def _command(run: StudyRun, timesteps: int | None) -> list[str]:
         str(run.logs),
         "--final-eval-episodes",
         "0",
+        "--eval-freq",
+        str(EVAL_FREQ),
+        "--eval-episodes",
+        str(EVAL_EPISODES),
     ]
     if timesteps is not None:
         command += ["--timesteps", str(timesteps)]

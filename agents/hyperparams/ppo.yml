@@ -46,20 +46,20 @@ hqp_env/TransportMiscalibrated-v0: &plant_task
   n_envs: 1
   n_timesteps: 300000
   policy: MlpPolicy
-  normalize:
-    norm_obs: true
-    norm_reward: false
-    clip_obs: 10.0
-    # added to the variance: a feature nearly constant in training (the stage, the cosines
-    # of small angles) is scaled by at most 10 instead of turning its jitter into noise
-    epsilon: 0.01
+  # No VecNormalize: the observation is order 1 by design, and normalising it scales up the
+  # features that are nearly constant while carrying (the stage, the cosines of small angles,
+  # offset-point errors of a millimetre) until their jitter is noise the policy reacts to. In
+  # the pilots (one seed each, 50k steps, validation episodes) every normalised run drifted
+  # above the HQP's pin force (51 to 59 N against 48 N) while the same settings without it
+  # went below (42 N).
+  normalize: false
   zero_head: true
   warmup_steps: 10000
   env_kwargs:
     action_scale: [0.2, 0.7]
   learning_rate: 3.0e-4
-  n_steps: 1024
-  batch_size: 128
+  n_steps: 2048
+  batch_size: 64
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
