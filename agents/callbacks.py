@@ -126,11 +126,11 @@ class ValidationCallback(EvalCallback):
             forces.clear()
 
     def _on_step(self) -> bool:
-        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+        evaluated = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+        if evaluated:
             self.eval_env.seed(self.seed)
             self._episode_forces = [[] for _ in range(self.eval_env.num_envs)]
             self._episode_pins = []
-        evaluated = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
         keep_going = super()._on_step()
         if evaluated:
             self.evaluations_pin_forces.append(self._episode_pins[: self.n_eval_episodes])

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -15,6 +16,7 @@ from agents import evaluate_policy as evaluate_cli
 from agents import train_ppo
 from agents.callbacks import actor_parameters
 from agents.config import (
+    HYPERPARAMS_PATH,
     TEST_SEED,
     VALIDATION_SEED,
     TrainConfig,
@@ -45,9 +47,24 @@ SHORT = {"time_limit": 1.0}
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
+def normalised_hyperparams(tmp_path_factory):
+    """The tracked file with VecNormalize switched on for the task (the toolkit's full path)."""
+    table = yaml.safe_load(HYPERPARAMS_PATH.read_text())
+    table[ENV_ID] = {
+        **table[ENV_ID],
+        "normalize": {"norm_obs": True, "norm_reward": False, "epsilon": 0.01},
+    }
+    path = tmp_path_factory.mktemp("hyperparams") / "ppo.yml"
+    path.write_text(yaml.safe_dump(table))
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory, normalised_hyperparams):
     out = tmp_path_factory.mktemp("tiny")
-    config = resolve_config(ENV_ID, "residual", {**TINY, "out": str(out)}, SHORT)
+    config = resolve_config(
+        ENV_ID, "residual", {**TINY, "out": str(out)}, SHORT, path=normalised_hyperparams
+    )
     return config, train_ppo.train(config)
 
 
@@ -60,7 +77,7 @@ def test_the_yaml_gives_the_settings_and_the_command_line_wins():
     assert config.ppo["n_steps"] == settings["n_steps"]
     assert config.timesteps == settings["n_timesteps"]
     assert config.env_kwargs["action_scale"] == [0.2, 0.7]
-    assert config.normalize["norm_obs"] is True and config.normalize["norm_reward"] is False
+    assert config.normalize is None  # the plant tasks train without VecNormalize
     direct = resolve_config(ENV_ID, "direct")
     assert "action_scale" not in direct.env_kwargs  # the direct entry replaces env_kwargs
     assert direct.zero_head is False
@@ -68,7 +85,16 @@ def test_the_yaml_gives_the_settings_and_the_command_line_wins():
         direct.ppo["policy_kwargs"]["log_std_init"] != config.ppo["policy_kwargs"]["log_std_init"]
     )
     other = resolve_config("hqp_env/Transport-v0", "residual")
-    assert other.normalize is None  # the default entry
+    assert other.timesteps == hyperparameters("hqp_env/Transport-v0", "residual")["n_timesteps"]
+    assert "action_scale" not in other.env_kwargs  # the default entry
+
+
+def test_normalize_true_in_the_yaml_means_vecnormalize_defaults(tmp_path):
+    table = yaml.safe_load(HYPERPARAMS_PATH.read_text())
+    table[ENV_ID]["normalize"] = True
+    path = tmp_path / "ppo.yml"
+    path.write_text(yaml.safe_dump(table))
+    assert resolve_config(ENV_ID, "residual", path=path).normalize == {}
 
 
 @pytest.mark.parametrize(
@@ -115,10 +141,10 @@ def test_tiny_run_leaves_every_artifact(tiny_run):
         assert "cost_sum" in evaluation[name]
 
 
-def test_the_warmup_trains_the_critic_only(tmp_path):
+def test_the_warmup_trains_the_critic_only(tmp_path, normalised_hyperparams):
     settings = {**TINY, "timesteps": 128, "warmup_steps": 1000, "eval_freq": 0}
     settings.update(checkpoint_freq=0, final_eval_episodes=0, out=str(tmp_path))
-    config = resolve_config(ENV_ID, "residual", settings, SHORT)
+    config = resolve_config(ENV_ID, "residual", settings, SHORT, path=normalised_hyperparams)
     run = train_ppo.train(config)
     trained = PPO.load(run.model_path, device="cpu")
     initial = PPO(
@@ -186,12 +212,13 @@ def test_saved_statistics_are_restored_and_change_the_actions(tiny_run, tmp_path
         assert isinstance(pickle.load(handle), VecNormalize)
 
 
-def test_the_zero_step_residual_policy_gives_the_hqp_actions(tmp_path):
+def test_the_zero_step_residual_policy_gives_the_hqp_actions(tmp_path, normalised_hyperparams):
     config = resolve_config(
         ENV_ID,
         "residual",
         {**TINY, "timesteps": 1, "eval_freq": 0, "checkpoint_freq": 0, "out": str(tmp_path)},
         SHORT,
+        path=normalised_hyperparams,
     )
     config = TrainConfig(**{**config.to_json(), "final_eval_episodes": 2})
     run = train_ppo.train(config)
@@ -278,3 +305,19 @@ def test_bad_training_arguments_exit_2_with_a_message(arguments, message, tmp_pa
     assert exit_info.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
+
+
+def test_a_run_without_normalisation_saves_and_evaluates_without_statistics(tmp_path, capsys):
+    settings = {**TINY, "timesteps": 128, "eval_freq": 64, "checkpoint_freq": 0}
+    settings.update(final_eval_episodes=0, out=str(tmp_path))
+    config = resolve_config(ENV_ID, "residual", settings, SHORT)  # the tracked file's settings
+    assert config.normalize is None
+    run = train_ppo.train(config)
+    assert run.model_path.is_file() and not (tmp_path / "vecnormalize.pkl").exists()
+    assert np.load(tmp_path / "evaluations.npz")["pin_forces"].shape == (2, 1)
+    out = tmp_path / "eval.json"
+    assert (
+        evaluate_cli.main(["--model", str(run.model_path), "--episodes", "1", "--out", str(out)])
+        == 0
+    )
+    assert json.loads(out.read_text())["policy"]["episodes"] == 1
