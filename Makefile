@@ -16,8 +16,9 @@ $(VENV)/.dev: $(VENV)/.core
 	$(PIP) -e ".[dev]"
 	touch $@
 
+# `make demo VIDEO=demo.gif` also writes an animation of every run (`--video`, one file per run).
 demo: $(VENV)/.core
-	$(PY) -m baselines.evaluate --out results
+	$(PY) -m baselines.evaluate --out results $(if $(VIDEO),--video $(VIDEO))
 
 # The compiled kernels' tests run a second time with numba's bounds checks (their own cache):
 # an index out of an array's bounds raises there instead of writing past it.

@@ -6,6 +6,7 @@ Usage::
     python -m baselines.evaluate --scenario sim2 --controller nullspace --out results
     python -m baselines.evaluate --scenario my_mission.yaml --controller hqp --planner on
     python -m baselines.evaluate --monte-carlo 20 --controller hqp --controller weighted_qp
+    python -m baselines.evaluate --scenario sim2 --video docs/images/sim2_hqp.gif
 
 Without ``--scenario`` and ``--controller`` it runs the paper's set (:data:`PAPER_SET`): Sim I
 with the HQP and the leader-follower, Sim II and the experiment with the HQP. ``--scenario``
@@ -16,6 +17,16 @@ runs beside the paper's numbers and the targets they allow to check, is written 
 ``--monte-carlo N`` runs the controllers (all four by default) over N random scenarios instead
 and writes ``DIR/monte_carlo.json`` and ``DIR/monte_carlo.md``. Exit code 2, with a message,
 for bad input.
+
+``--video PATH`` also writes an animation of the run, drawn by the project's renderer
+(:class:`~hqp_env.render.TransportRenderer`, headless): a looping GIF or WebP, chosen by
+PATH's suffix (``.gif`` or ``.webp``; any other is refused before a run starts), 400 x 300
+pixels, 10 frames per simulated second played in real time, at most 300 frames (a longer
+mission plays faster; :mod:`baselines.video`). With a single run the animation is PATH; with
+several, every run gets its own file named after it, ``<PATH's stem>_<run><suffix>`` beside
+PATH (``--video demo.gif`` over the paper's set writes ``demo_sim1_hqp.gif``,
+``demo_sim1_leader_follower.gif``, ``demo_sim2_hqp.gif`` and ``demo_experiment_hqp.gif``).
+Not with ``--monte-carlo``.
 """
 
 from __future__ import annotations
@@ -33,6 +44,7 @@ from baselines.paper import PAPER_SET
 from baselines.registry import CONTROLLER_NAMES
 from baselines.runs import RunResult, RunSpec, execute, write_run
 from baselines.summary import markdown_summary
+from baselines.video import VideoRecorder, check_video_path, video_paths
 from hqp_env.scenarios import Scenario, resolve_scenario
 
 __all__ = ["build_parser", "evaluate", "main", "paper_specs"]
@@ -77,6 +89,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--seed-start", type=int, default=0, help="first Monte Carlo seed")
     parser.add_argument("--no-figures", action="store_true", help="write metrics only")
+    parser.add_argument(
+        "--video",
+        type=Path,
+        metavar="PATH",
+        help="also write an animation of the run, a GIF or WebP by PATH's suffix (.gif, .webp; "
+        "400x300, 10 fps of simulated time, at most 300 frames); with several runs, one file "
+        "per run, PATH's stem followed by _<run>, beside PATH",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
@@ -104,21 +124,41 @@ def _requested_specs(args: argparse.Namespace) -> list[RunSpec]:
 
 
 def evaluate(
-    specs: Sequence[RunSpec], out_dir: Path, *, figures: bool = True, progress: bool = True
+    specs: Sequence[RunSpec],
+    out_dir: Path,
+    *,
+    figures: bool = True,
+    progress: bool = True,
+    video: Path | None = None,
 ) -> list[RunResult]:
     """Run every spec, write its folder, then ``out_dir / "summary.md"``.
 
+    Args:
+        specs: the runs.
+        out_dir: the output folder.
+        figures: whether to write each run's figures.
+        progress: whether to show a progress bar.
+        video: the animation's file (``--video``, the module docstring): with one spec that
+            file, with several one per run (:func:`~baselines.video.video_paths`).
+
     Returns:
         The results, in the order of ``specs``.
+
+    Raises:
+        ValueError: for a video suffix other than ``.gif`` or ``.webp`` (before any run).
     """
     out_dir = Path(out_dir)
+    videos = [None] * len(specs) if video is None else video_paths(video, [s.name for s in specs])
     out_dir.mkdir(parents=True, exist_ok=True)
     results = []
-    with tqdm(specs, desc="runs", disable=not progress) as bar:
-        for spec in bar:
+    with tqdm(list(zip(specs, videos, strict=True)), desc="runs", disable=not progress) as bar:
+        for spec, path in bar:
             bar.set_postfix_str(spec.name)
-            result = execute(spec)
+            recorder = None if path is None else VideoRecorder(spec.scenario)
+            result = execute(spec, on_period=recorder)
             write_run(result, out_dir, figures=figures)
+            if recorder is not None:
+                recorder.save(path)
             results.append(result)
     (out_dir / "summary.md").write_text(markdown_summary(results), encoding="utf-8")
     return results
@@ -131,6 +171,10 @@ def _checked(args: argparse.Namespace) -> None:
             raise ValueError(
                 f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}"
             )
+    if args.video is not None:
+        check_video_path(args.video)
+        if args.monte_carlo is not None:
+            raise ValueError("--video animates the evaluation runs; drop it with --monte-carlo")
     if args.time_limit is not None and not (math.isfinite(args.time_limit) and args.time_limit > 0):
         raise ValueError(f"--time-limit must be a number of seconds > 0, got {args.time_limit}")
     if args.monte_carlo is not None:
@@ -158,14 +202,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             write_monte_carlo(report, args.out)
             print(monte_carlo_table(report))
             return 0
+        specs = _requested_specs(args)
         results = evaluate(
-            _requested_specs(args), args.out, figures=not args.no_figures, progress=not args.quiet
+            specs,
+            args.out,
+            figures=not args.no_figures,
+            progress=not args.quiet,
+            video=args.video,
         )
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     print(markdown_summary(results))
     print(f"results written to {args.out}/")
+    if args.video is not None:
+        for path in video_paths(args.video, [spec.name for spec in specs]):
+            print(f"animation written to {path}")
     return 0
 
 

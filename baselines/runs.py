@@ -2,13 +2,16 @@
 
 :func:`execute` runs the mission with the controller wrapped in a
 :class:`~baselines.timing.TimedController` and computes its metrics; :func:`write_run` writes
-``metrics.json`` and the figures to the run's folder.
+``metrics.json`` and the figures to the run's folder. ``execute(spec, on_period=callback)``
+hands ``callback`` to :func:`~hqp_env.mission.run_mission`, which calls it with the simulation
+after every period (how ``--video`` draws a run, :mod:`baselines.video`).
 """
 
 from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,6 +23,7 @@ from baselines.timing import TimedController
 from hqp_env.mission import MissionLog, run_mission
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Scenario
+from hqp_env.simulation import TransportSimulation
 
 __all__ = [
     "GOAL_HEADING_TOLERANCE",
@@ -68,8 +72,19 @@ class RunResult:
     metrics: dict[str, Any]
 
 
-def execute(spec: RunSpec, *, dt: float = 0.05) -> RunResult:
+def execute(
+    spec: RunSpec,
+    *,
+    dt: float = 0.05,
+    on_period: Callable[[TransportSimulation], None] | None = None,
+) -> RunResult:
     """Run the mission of ``spec`` and compute its metrics.
+
+    Args:
+        spec: what to run.
+        dt: control period [s].
+        on_period: called with the simulation after every period
+            (:func:`~hqp_env.mission.run_mission`); ``None`` by default.
 
     Raises:
         ValueError: for an unknown controller name, or with ``planner`` on when a leg has no
@@ -84,6 +99,7 @@ def execute(spec: RunSpec, *, dt: float = 0.05) -> RunResult:
         waypoints=waypoints,
         heading_tolerance=GOAL_HEADING_TOLERANCE,
         settle_time=SETTLE_TIME,
+        on_period=on_period,
     )
     return RunResult(spec, log, mission_metrics(log, spec.scenario, timed.median_us))
 

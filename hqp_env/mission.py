@@ -6,12 +6,16 @@ waypoints), run until the last goal is reached or for the scenario's duration. E
 period shows is recorded in a :class:`MissionLog` of arrays, which evaluation and plots read.
 Nothing nondeterministic (no wall-clock time) goes into it: two runs of the same scenario give
 identical logs.
+
+``run_mission(..., on_period=callback)`` calls ``callback(simulation)`` after every period,
+once the period is recorded: to draw the simulation (``baselines.evaluate --video``) or watch it
+without changing the run (it must not step the simulation). By default nothing is called.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -119,6 +123,7 @@ def run_mission(
     controller: TransportController | None = None,
     waypoints: Sequence[ArrayLike] | None = None,
     settle_time: float = 0.0,
+    on_period: Callable[[TransportSimulation], None] | None = None,
 ) -> MissionLog:
     """Run the scenario's mission in the physical world and record it.
 
@@ -134,6 +139,9 @@ def run_mission(
         waypoints: per goal, positions (x, y) [m] to pass through before it (a planner's).
         settle_time: how long [s] to keep tracking the last goal once it is reached, so that
             the last rows show the steady state (the scenario's duration still bounds the run).
+        on_period: called with the simulation after every period (once per row of the log,
+            after the row is recorded), e.g. to draw it; it must not step the simulation.
+            ``None`` (the default) calls nothing.
 
     Returns:
         The mission's log.
@@ -150,6 +158,8 @@ def run_mission(
     rows: dict[str, list] = {name: [] for name in _ROW_FIELDS}
     for _ in range(round(scenario.duration / dt)):
         _record(rows, simulation.advance())
+        if on_period is not None:
+            on_period(simulation)
         if simulation.done:
             break
     return MissionLog(
