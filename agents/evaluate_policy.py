@@ -52,6 +52,7 @@ __all__ = [
     "evaluate_policy",
     "evaluation_table",
     "load_normalization",
+    "load_policy",
     "main",
     "model_policy",
     "write_evaluation",
@@ -115,6 +116,30 @@ def model_policy(
         return model.predict(observation, deterministic=True)[0]
 
     return act
+
+
+def load_policy(model_path: str | Path, env: gym.Env) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic policy of a saved model, its statistics loaded if it was normalised.
+
+    Args:
+        model_path: a ``model.zip`` (or best model, or checkpoint) of :mod:`agents.train_ppo`,
+            its ``config.json`` beside it.
+        env: an environment of the model's spaces (for the statistics' wrapper).
+
+    Raises:
+        FileNotFoundError: for a missing model, config or statistics file.
+        ValueError: for a config that is not a training run's.
+    """
+    config = load_run_config(model_path)
+    statistics = None
+    if config.normalize is not None:
+        path = normalization_path(model_path)
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"the model was trained with VecNormalize but {path} is missing"
+            )
+        statistics = load_normalization(path, env)
+    return model_policy(PPO.load(model_path, device="cpu"), statistics)
 
 
 def evaluate_policy(

@@ -197,18 +197,30 @@ def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
     return failed
 
 
-def evaluate(episodes: int) -> None:
-    """Evaluate every committed policy and, once per task, the HQP and the oracle."""
-    from stable_baselines3 import PPO
+def _up_to_date(summary: Path, episodes: int, source: Path | None = None) -> bool:
+    """Whether ``summary`` exists, holds ``episodes`` test episodes and is newer than ``source``."""
+    if not summary.is_file():
+        return False
+    if source is not None and summary.stat().st_mtime < source.stat().st_mtime:
+        return False
+    return json.loads(summary.read_text()).get("episodes") == episodes
 
+
+def evaluate(episodes: int) -> None:
+    """Evaluate every committed policy and, once per task, the HQP and the oracle.
+
+    A summary already written for the same episode count (and newer than its model) is kept.
+    """
     from agents.config import load_run_config
     from agents.envs import make_env
     from agents.episodes import run_episodes, summarise, zero_policy
-    from agents.evaluate_policy import load_normalization, model_policy
+    from agents.evaluate_policy import load_policy
     from baselines.oracle import RadiusOracle
 
     for env_id in STUDY:
         task = env_id.split("/")[-1]
+        if _up_to_date(RESULTS / task / "references.json", episodes):
+            continue
         env = make_env(env_id)
         references = {
             "episodes": episodes,
@@ -234,17 +246,14 @@ def evaluate(episodes: int) -> None:
         print(f"{task}: HQP and oracle on {episodes} test episodes", flush=True)
     for run in study_runs():
         model_path = run.results / "model.zip"
-        if not model_path.is_file():
+        if not model_path.is_file() or _up_to_date(
+            run.results / "summary.json", episodes, model_path
+        ):
             continue
         config = load_run_config(model_path)
         env = make_env(config.env_id, **config.environment_kwargs)
-        statistics = (
-            load_normalization(run.results / "vecnormalize.pkl", env)
-            if config.normalize is not None
-            else None
-        )
-        model = PPO.load(model_path, device="cpu")
-        policy_runs = run_episodes(env, model_policy(model, statistics), episodes, TEST_SEED)
+        policy = load_policy(model_path, env)
+        policy_runs = run_episodes(env, policy, episodes, TEST_SEED)
         env.close()
         summary = {
             "env_id": run.env_id,

@@ -13,6 +13,7 @@ on the same validation episodes.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -28,16 +29,28 @@ _METHOD_NAMES = {
 }
 
 
+def _estimates(score_dict: dict, function: Any, reps: int) -> tuple[dict, dict]:
+    """The seeded ``rliable.library.get_interval_estimates``.
+
+    rliable 1.2 hands ``random_state`` to arch's bootstrap, which warns that the keyword is
+    deprecated; the warning is about rliable's call, not ours, and is silenced here only.
+    """
+    from rliable import library
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
+        return library.get_interval_estimates(
+            score_dict, function, reps=reps, random_state=np.random.RandomState(0)
+        )
+
+
 def _interval(scores: np.ndarray, statistic: str = "iqm") -> tuple[float, float, float]:
-    """Rliable's point estimate and 95 % stratified-bootstrap interval of (runs,) scores."""
-    from rliable import library, metrics
+    """The rliable point estimate and 95 % stratified-bootstrap interval of (runs,) scores."""
+    from rliable import metrics
 
     function = metrics.aggregate_iqm if statistic == "iqm" else metrics.aggregate_median
-    points, intervals = library.get_interval_estimates(
-        {"method": scores.reshape(-1, 1)},
-        lambda x: np.array([function(x)]),
-        reps=_REPS,
-        random_state=np.random.RandomState(0),
+    points, intervals = _estimates(
+        {"method": scores.reshape(-1, 1)}, lambda x: np.array([function(x)]), _REPS
     )
     low, high = intervals["method"][:, 0]
     return float(points["method"][0]), float(low), float(high)
@@ -182,7 +195,7 @@ def plot_curves(results: Path, task_name: str, env_id: str, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from rliable import library, metrics
+    from rliable import metrics
 
     from agents.config import VALIDATION_SEED
 
@@ -197,11 +210,10 @@ def plot_curves(results: Path, task_name: str, env_id: str, path: Path) -> None:
         steps = curves[0]["timesteps"][:length]
         forces = np.array([curve["pin_forces"][:length].mean(axis=1) for curve in curves])
         episodes = curves[0]["pin_forces"].shape[1]
-        points, intervals = library.get_interval_estimates(
+        points, intervals = _estimates(
             {method: forces[:, None, :]},
             lambda x: np.array([metrics.aggregate_iqm(x[..., t]) for t in range(x.shape[-1])]),
-            reps=2_000,
-            random_state=np.random.RandomState(0),
+            2_000,
         )
         line = axis.plot(steps, points[method], label=f"{label} (IQM, {len(curves)} seeds)")[0]
         axis.fill_between(steps, *intervals[method], color=line.get_color(), alpha=0.2)
@@ -226,6 +238,7 @@ def write_report(results: Path, figures: Path) -> dict[str, Any]:
     (results / "summary.json").write_text(json.dumps(report, indent=2) + "\n")
     (results / "summary.md").write_text(summary_table(report))
     for task_name, task in report.items():
-        plot_curves(results, task_name, task["env_id"], figures / f"curves_{task_name}.png")
+        if task["methods"]:
+            plot_curves(results, task_name, task["env_id"], figures / f"curves_{task_name}.png")
     print(summary_table(report), end="")
     return report
