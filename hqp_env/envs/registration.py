@@ -19,6 +19,7 @@ PETTINGZOO_ENTRY_POINTS = {
     "parallel": "hqp_env.transport_v0:parallel_env",
     "aec": "hqp_env.transport_v0:env",
 }
+_PETTINGZOO_REGISTRIES = {"parallel": pettingzoo.parallel_registry, "aec": pettingzoo.aec_registry}
 
 ENV_IDS = {
     "hqp_env/Transport-v0": {},
@@ -69,6 +70,6 @@ def register_envs() -> None:
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs))
         for kind, entry_point in PETTINGZOO_ENTRY_POINTS.items():
-            registry = pettingzoo.parallel_registry if kind == "parallel" else pettingzoo.aec_registry
+            registry = _PETTINGZOO_REGISTRIES[kind]
             if env_id not in registry:
                 pettingzoo.register(kind, env_id, entry_point=entry_point, kwargs=dict(kwargs))

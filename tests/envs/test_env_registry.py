@@ -20,7 +20,7 @@ def test_pettingzoo_make_parallel_builds_the_parallel_env_with_keywords():
     env = pettingzoo.make("parallel", "hqp_env/Transport-v0", scenario="sim2")
     assert isinstance(env, TransportParallelEnv)
     assert env.possible_agents == [f"robot_{i}" for i in range(6)]  # sim2's six robots
-    observations, _ = env.reset(seed=0)
+    env.reset(seed=0)
     actions = {agent: np.zeros(2, np.float32) for agent in env.agents}
     _, rewards, *_ = env.step(actions)
     assert set(rewards) == set(env.possible_agents)
@@ -32,6 +32,6 @@ def test_pettingzoo_make_aec_builds_the_aec_form_of_a_registered_variant():
     assert env.agents == [f"robot_{i}" for i in range(4)]
     plant = env.unwrapped.core.simulation.scenario.disturbances
     assert plant.wheel_radius_ratio == (1.10, 0.90, 1.05, 0.95)
-    for agent in env.agent_iter(max_iter=8):
+    for _ in env.agent_iter(max_iter=8):
         *_, terminated, truncated, _ = env.last()
         env.step(None if terminated or truncated else np.zeros(2, np.float32))
