@@ -11,6 +11,11 @@ Controllers with :class:`~hqp_env.controller.TransportController`'s interface (`
 - ``nullspace``: null-space projection of the [14] family, wheel limits by saturation
   (:class:`~baselines.nullspace.NullSpaceController`).
 
+Beside them, for the RL environments, the radius oracle
+(:class:`~baselines.oracle.RadiusOracle`): the HQP with each robot's command divided by its
+true wheel-radius ratio, a policy of :class:`~hqp_env.envs.TransportEnv` that shows the
+headroom a residual policy has on a miscalibrated plant.
+
 ``python -m baselines.evaluate`` runs them through scenarios and writes figures, metrics and
 a table beside the paper's numbers (:mod:`baselines.evaluate`); ``--monte-carlo N`` runs them
 over seeded random scenarios (:mod:`baselines.monte_carlo`).
