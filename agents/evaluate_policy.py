@@ -55,6 +55,7 @@ __all__ = [
     "load_policy",
     "main",
     "model_policy",
+    "statistics_path",
     "write_evaluation",
 ]
 
@@ -130,16 +131,25 @@ def load_policy(model_path: str | Path, env: gym.Env) -> Callable[[np.ndarray], 
         FileNotFoundError: for a missing model, config or statistics file.
         ValueError: for a config that is not a training run's.
     """
-    config = load_run_config(model_path)
-    statistics = None
-    if config.normalize is not None:
-        path = normalization_path(model_path)
-        if not path.is_file():
-            raise FileNotFoundError(
-                f"the model was trained with VecNormalize but {path} is missing"
-            )
-        statistics = load_normalization(path, env)
+    path = statistics_path(model_path)
+    statistics = load_normalization(path, env) if path is not None else None
     return model_policy(PPO.load(model_path, device="cpu"), statistics)
+
+
+def statistics_path(model_path: str | Path) -> Path | None:
+    """The VecNormalize statistics a saved model needs; ``None`` if it was not normalised.
+
+    Raises:
+        FileNotFoundError: for a missing model or config, or missing statistics of a model
+            trained with VecNormalize.
+        ValueError: for a config that is not a training run's.
+    """
+    if load_run_config(model_path).normalize is None:
+        return None
+    path = normalization_path(model_path)
+    if not path.is_file():
+        raise FileNotFoundError(f"the model was trained with VecNormalize but {path} is missing")
+    return path
 
 
 def evaluate_policy(
@@ -270,19 +280,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config = load_run_config(args.model)
         env_kwargs = {**config.environment_kwargs, **parse_env_kwargs(args.env_kwarg)}
-        statistics = normalization_path(args.model)
-        if config.normalize is not None and not statistics.is_file():
-            raise FileNotFoundError(
-                f"the model was trained with VecNormalize but {statistics} is missing"
-            )
+        statistics = statistics_path(args.model)
         model = PPO.load(args.model, device="cpu")
         evaluation = evaluate_policy(
-            model,
-            config.env_id,
-            env_kwargs,
-            args.episodes,
-            args.seed,
-            normalization=statistics if config.normalize is not None else None,
+            model, config.env_id, env_kwargs, args.episodes, args.seed, normalization=statistics
         )
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
