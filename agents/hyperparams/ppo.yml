@@ -61,8 +61,13 @@ hqp_env/TransportMiscalibrated-v0: &plant_task
   n_steps: 2048
   batch_size: 64
   n_epochs: 10
-  gamma: 0.99
-  gae_lambda: 0.95
+  # A short horizon (γ = 0.9: about 10 periods, 0.5 s): the pin force a residual causes is
+  # felt within a few periods, and a long horizon only adds the variance of the whole
+  # episode's returns to its advantages. In the pilots (training seed 1, 150k steps, the
+  # validation episodes) the validation pin force went from the HQP's 48 N to 29 N with
+  # γ = 0.9, λ = 0.9, to 40 N with γ = 0.95 (and 40 N with the former γ = 0.99, λ = 0.95).
+  gamma: 0.9
+  gae_lambda: 0.9
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
@@ -70,11 +75,18 @@ hqp_env/TransportMiscalibrated-v0: &plant_task
     log_std_init: -2.0
     net_arch: [128, 128]
   action_modes:
+    safe_residual:
+      # trained, and committed, before the discount pilots
+      gamma: 0.99
+      gae_lambda: 0.95
     direct:
-      # plain PPO: the command itself, at the full speeds, from a random start
+      # plain PPO: the command itself, at the full speeds, from a random start; it must
+      # learn to navigate, a long-horizon task (and was trained before the discount pilots)
       env_kwargs: {}
       zero_head: false
       warmup_steps: 0
+      gamma: 0.99
+      gae_lambda: 0.95
       policy_kwargs:
         log_std_init: -0.5
         net_arch: [128, 128]
