@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
 
-.PHONY: demo test bench rl-results clean
+.PHONY: demo test rllib test-rllib bench rl-results clean
 
 $(VENV)/.core: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,26 @@ test: $(VENV)/.dev
 	$(PY) -m pytest
 	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$(VENV)/numba-boundscheck $(PY) -m pytest -q $(KERNEL_TESTS)
 
+# Ray RLlib in its own venv: ray pins its own gymnasium (1.2.2 for ray 2.60), the main venv
+# has the newest. `make rllib` builds it (the rllib extra, pytest, and hypothesis for
+# tests/conftest.py); `make test-rllib` runs the RLlib tests there (tests/rllib, skipped by
+# `make test`) and the env API tests again, under ray's gymnasium.
+RLLIB_VENV ?= .venv-rllib
+RLLIB_PY := $(RLLIB_VENV)/bin/python
+RLLIB_PIP := $(RLLIB_PY) -m pip install --disable-pip-version-check -q -c constraints.txt
+RLLIB_TESTS := tests/rllib tests/envs/test_env_api.py tests/envs/test_parallel_env.py \
+	tests/envs/test_env_registry.py
+
+$(RLLIB_VENV)/.rllib: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(RLLIB_VENV)
+	$(RLLIB_PIP) -e ".[rllib]" "pytest>=8" "hypothesis>=6.100"
+	touch $@
+
+rllib: $(RLLIB_VENV)/.rllib
+
+test-rllib: $(RLLIB_VENV)/.rllib
+	OPENBLAS_NUM_THREADS=1 $(RLLIB_PY) -m pytest -q $(RLLIB_TESTS)
+
 bench: $(VENV)/.core
 	for script in control_step world_step mission env_step; do \
 		OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/$$script.py || exit 1; done
@@ -43,4 +63,4 @@ rl-results: $(VENV)/.dev
 	OPENBLAS_NUM_THREADS=1 $(PY) -m agents.study all --jobs 2 --episodes 50
 
 clean:
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(RLLIB_VENV)

@@ -7,7 +7,9 @@
 - :class:`ValidationCallback` is SB3's ``EvalCallback`` on the same episodes every time
   (the eval env is reseeded from ``seed`` before each evaluation) that also records the
   episodes' mean pin force [N], the metric the residual is judged on, in
-  ``evaluations.npz`` as ``pin_forces`` (evaluations × episodes).
+  ``evaluations.npz`` as ``pin_forces`` (evaluations × episodes). With a shared policy
+  (``team_size`` n), every robot's slot counts the team's episodes, so SB3's arrays hold
+  each episode n times and ``pin_forces`` holds it once; ``timesteps`` counts team steps.
 """
 
 from __future__ import annotations
@@ -106,11 +108,15 @@ class ValidationCallback(EvalCallback):
     Args:
         seed: the eval env is reseeded with it before every evaluation (its env j then
             starts from seed + j, and later episodes follow from that generator).
+        team_size: VecEnv slots per team episode: 1, or the robot count n of a
+            :class:`~agents.shared_vec_env.SharedPolicyVecEnv` (then ``n_eval_episodes``
+            counts slot episodes: n per team episode).
     """
 
-    def __init__(self, *args: Any, seed: int, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, seed: int, team_size: int = 1, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.seed = seed
+        self.team_size = team_size
         self.evaluations_pin_forces: list[list[float]] = []
         self._episode_forces: list[list[float]] = []
         self._episode_pins: list[float] = []
@@ -118,6 +124,8 @@ class ValidationCallback(EvalCallback):
     def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
         super()._log_success_callback(locals_, globals_)
         index, info = locals_["i"], locals_["info"]
+        if index % self.team_size:
+            return  # another robot of the same team episode
         forces = self._episode_forces[index]
         if info.get("payload_mounted"):
             forces.append(float(info["mean_pin_force"]))
@@ -133,7 +141,8 @@ class ValidationCallback(EvalCallback):
             self._episode_pins = []
         keep_going = super()._on_step()
         if evaluated:
-            self.evaluations_pin_forces.append(self._episode_pins[: self.n_eval_episodes])
+            episodes = self.n_eval_episodes // self.team_size
+            self.evaluations_pin_forces.append(self._episode_pins[:episodes])
             self.logger.record("eval/mean_pin_force", float(np.mean(self._episode_pins)))
             if self.log_path is not None:
                 self._save_with_pin_forces()
@@ -142,7 +151,7 @@ class ValidationCallback(EvalCallback):
     def _save_with_pin_forces(self) -> None:
         """Rewrite ``evaluations.npz`` with the pin forces beside SB3's arrays."""
         arrays = {
-            "timesteps": self.evaluations_timesteps,
+            "timesteps": np.asarray(self.evaluations_timesteps) // self.team_size,
             "results": self.evaluations_results,
             "ep_lengths": self.evaluations_length,
             "pin_forces": self.evaluations_pin_forces,

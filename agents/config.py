@@ -1,7 +1,9 @@
 """The settings of a PPO run: the YAML hyperparameters, the command line over them, ``config.json``.
 
-:class:`TrainConfig` holds every setting of :mod:`agents.train_ppo`. :func:`resolve_config`
-builds one from the tracked hyperparameter file (``agents/hyperparams/ppo.yml``, rl-zoo3's
+:class:`TrainConfig` holds every setting of :mod:`agents.train_ppo` and
+:mod:`agents.train_shared` (its ``agent``: ``centralised`` or ``shared``).
+:func:`resolve_config` builds one from a tracked hyperparameter file
+(``agents/hyperparams/ppo.yml``, or ``ppo_shared.yml`` for the shared policy; rl-zoo3's
 conventions, keyed by env id and then by action mode where the settings differ) with the
 command line's options over it. :func:`parse_env_kwargs` reads the repeated
 ``--env-kwarg key=value`` options, each value a YAML scalar, sequence or mapping.
@@ -29,8 +31,10 @@ from hqp_env.envs.config import ACTION_MODES
 from hqp_env.world.specs import check_count
 
 __all__ = [
+    "AGENTS",
     "CONFIG_NAME",
     "HYPERPARAMS_PATH",
+    "SHARED_HYPERPARAMS_PATH",
     "TEST_SEED",
     "VALIDATION_SEED",
     "TrainConfig",
@@ -44,7 +48,12 @@ __all__ = [
 CONFIG_NAME = "config.json"
 """File name of a run's settings, beside its ``model.zip``."""
 HYPERPARAMS_PATH = Path(__file__).with_name("hyperparams") / "ppo.yml"
-"""The tracked hyperparameter file."""
+"""The tracked hyperparameter file of the centralised policy (:mod:`agents.train_ppo`)."""
+SHARED_HYPERPARAMS_PATH = HYPERPARAMS_PATH.with_name("ppo_shared.yml")
+"""The tracked hyperparameter file of the shared policy (:mod:`agents.train_shared`)."""
+AGENTS = ("centralised", "shared")
+"""What a policy drives: the whole team from the centralised observation, or each robot from
+its own local observation (one policy shared by every robot)."""
 VALIDATION_SEED = 10_000
 """First reset seed of the EvalCallback's episodes (model selection), the same every time."""
 TEST_SEED = 100_000
@@ -80,8 +89,9 @@ class TrainConfig:
         env_id: a registered id, e.g. ``hqp_env/TransportMiscalibrated-v0``.
         action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
         env_kwargs: every other keyword of ``gym.make(env_id, ...)``.
-        timesteps: training env steps, summed over the envs (>= 1).
-        n_envs: parallel environments (a ``SubprocVecEnv`` when > 1).
+        timesteps: training team steps (control periods), summed over the envs (>= 1).
+        n_envs: parallel environments (for ``centralised``, a ``SubprocVecEnv`` when > 1;
+            for ``shared``, copies of the parallel env in this process).
         seed: seed of PPO (torch, numpy) and of env i's first reset (seed + i), in
             [0, 5000 - n_envs].
         out: output folder of the run.
@@ -99,6 +109,8 @@ class TrainConfig:
         final_eval_episodes: episodes of the evaluation at the end, from :data:`TEST_SEED`
             (0: none).
         progress_bar: show SB3's progress bar (tqdm and rich).
+        agent: ``"centralised"`` (one policy acts for the team on the Gymnasium env) or
+            ``"shared"`` (one policy acts for each robot on the PettingZoo parallel env).
 
     Raises:
         ValueError: for a bad value (the message names the setting and the accepted range).
@@ -121,8 +133,11 @@ class TrainConfig:
     checkpoint_freq: int = 50_000
     final_eval_episodes: int = 20
     progress_bar: bool = False
+    agent: str = "centralised"
 
     def __post_init__(self) -> None:
+        if self.agent not in AGENTS:
+            raise ValueError(f"agent must be one of {', '.join(AGENTS)}, got {self.agent!r}")
         if self.action_mode not in ACTION_MODES:
             raise ValueError(
                 f"action mode must be one of {', '.join(ACTION_MODES)}, got {self.action_mode!r}"
@@ -158,11 +173,8 @@ class TrainConfig:
         n_steps, batch_size = self.ppo.get("n_steps", 2048), self.ppo.get("batch_size", 64)
         for name, value in (("n_steps", n_steps), ("batch_size", batch_size)):
             check_count(value, name, 2)
-        if batch_size > n_steps * self.n_envs:
-            raise ValueError(
-                f"batch_size ({batch_size}) must be <= n_steps * n_envs "
-                f"({n_steps * self.n_envs}), the size of a rollout"
-            )
+        if self.agent == "centralised":
+            self.check_rollout(slots=1)
         if self.normalize is not None:
             if not isinstance(self.normalize, Mapping):
                 raise ValueError(
@@ -178,6 +190,24 @@ class TrainConfig:
             object.__setattr__(self, "normalize", dict(self.normalize))
         object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
         object.__setattr__(self, "ppo", copy.deepcopy(dict(self.ppo)))
+
+    def check_rollout(self, slots: int) -> None:
+        """Check that a minibatch fits in a rollout of n_steps × n_envs × ``slots`` steps.
+
+        Args:
+            slots: VecEnv slots per env: 1, or the robot count of a shared policy.
+
+        Raises:
+            ValueError: for a batch_size larger than the rollout.
+        """
+        n_steps, batch_size = self.ppo.get("n_steps", 2048), self.ppo.get("batch_size", 64)
+        rollout = n_steps * self.n_envs * slots
+        if batch_size > rollout:
+            per_robot = " * robots" if self.agent == "shared" else ""
+            raise ValueError(
+                f"batch_size ({batch_size}) must be <= n_steps * n_envs{per_robot} "
+                f"({rollout}), the size of a rollout"
+            )
 
     @property
     def environment_kwargs(self) -> dict[str, Any]:

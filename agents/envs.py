@@ -15,13 +15,23 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import pettingzoo
 import torch
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
 
 import hqp_env  # noqa: F401 (registers the environment ids)
+from agents.shared_vec_env import SharedPolicyVecEnv
+from hqp_env.envs import TransportParallelEnv
 
-__all__ = ["MONITOR_KEYWORDS", "make_env", "make_training_vec_env", "single_thread"]
+__all__ = [
+    "MONITOR_KEYWORDS",
+    "make_env",
+    "make_parallel_env",
+    "make_shared_vec_env",
+    "make_training_vec_env",
+    "single_thread",
+]
 
 _THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 MONITOR_KEYWORDS = ("is_success", "goals_reached")
@@ -47,6 +57,37 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
     """
     single_thread()
     return gym.make(env_id, **env_kwargs)
+
+
+def make_parallel_env(env_id: str, **env_kwargs: Any) -> TransportParallelEnv:
+    """``pettingzoo.make("parallel", env_id, **env_kwargs)`` in a single-threaded process.
+
+    The id sets the same keywords as in Gymnasium's registry (plant, reward, history).
+
+    Raises:
+        ValueError: for an unknown id, an unknown keyword or a bad value.
+    """
+    single_thread()
+    if env_id not in pettingzoo.parallel_registry:
+        known = ", ".join(name for name in pettingzoo.parallel_registry if "hqp_env" in name)
+        raise ValueError(f"no parallel env {env_id!r} in PettingZoo's registry; known: {known}")
+    return pettingzoo.make("parallel", env_id, **env_kwargs)
+
+
+def make_shared_vec_env(
+    env_id: str, env_kwargs: dict[str, Any], n_envs: int, seed: int, monitor_dir: Path
+) -> VecEnv:
+    """One slot per robot of ``n_envs`` parallel envs, monitored (:mod:`agents.shared_vec_env`).
+
+    Copy c is seeded with ``seed + c`` at its first reset; every slot's episodes are logged to
+    ``monitor_dir/shared.monitor.csv`` (one line per robot and episode).
+    """
+    monitor_dir.mkdir(parents=True, exist_ok=True)
+    venv = SharedPolicyVecEnv(
+        [functools.partial(make_parallel_env, env_id, **env_kwargs) for _ in range(n_envs)]
+    )
+    venv.seed(seed)
+    return VecMonitor(venv, filename=str(monitor_dir / "shared"), info_keywords=MONITOR_KEYWORDS)
 
 
 def make_training_vec_env(

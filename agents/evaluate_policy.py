@@ -38,23 +38,27 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 from agents.config import TEST_SEED, load_run_config, normalization_path, parse_env_kwargs
-from agents.envs import make_env, single_thread
+from agents.envs import make_env, make_parallel_env, single_thread
 from agents.episodes import EpisodeStats, PolicyMetrics, run_episodes, summarise, zero_policy
+from agents.shared_vec_env import SharedPolicyVecEnv
+from agents.team_env import TeamEnv, shared_actor
 from baselines.oracle import RadiusOracle
 from hqp_env.world.specs import check_count
 
 __all__ = [
     "Evaluation",
     "build_parser",
+    "evaluate_actor",
     "evaluate_policy",
     "evaluation_table",
     "load_normalization",
     "load_policy",
     "main",
     "model_policy",
+    "policy_env",
     "statistics_path",
     "write_evaluation",
 ]
@@ -94,13 +98,23 @@ class Evaluation:
 def load_normalization(path: str | Path, env: gym.Env) -> VecNormalize:
     """Saved VecNormalize statistics for ``env``'s spaces, frozen (no updates, raw reward).
 
+    Args:
+        path: the ``.pkl`` of the statistics.
+        env: the env the policy acts in: a Gymnasium env of the model's spaces, or a
+            :class:`~agents.team_env.TeamEnv` for a shared policy (statistics of one robot's
+            local observation).
+
     Raises:
         FileNotFoundError: for a missing file.
     """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no normalisation statistics {path}")
-    statistics = VecNormalize.load(str(path), DummyVecEnv([lambda: env]))
+    if isinstance(env, TeamEnv):
+        venv: VecEnv = SharedPolicyVecEnv([lambda: env.env])
+    else:
+        venv = DummyVecEnv([lambda: env])
+    statistics = VecNormalize.load(str(path), venv)
     statistics.training = False
     statistics.norm_reward = False
     return statistics
@@ -123,9 +137,11 @@ def load_policy(model_path: str | Path, env: gym.Env) -> Callable[[np.ndarray], 
     """The deterministic policy of a saved model, its statistics loaded if it was normalised.
 
     Args:
-        model_path: a ``model.zip`` (or best model, or checkpoint) of :mod:`agents.train_ppo`,
-            its ``config.json`` beside it.
-        env: an environment of the model's spaces (for the statistics' wrapper).
+        model_path: a ``model.zip`` (or best model, or checkpoint) of :mod:`agents.train_ppo`
+            or :mod:`agents.train_shared`, its ``config.json`` beside it.
+        env: the env the policy acts in (:func:`policy_env`): of the model's spaces, or the
+            :class:`~agents.team_env.TeamEnv` of a shared policy, which then acts for every
+            robot on its own row of the observation.
 
     Raises:
         FileNotFoundError: for a missing model, config or statistics file.
@@ -133,7 +149,22 @@ def load_policy(model_path: str | Path, env: gym.Env) -> Callable[[np.ndarray], 
     """
     path = statistics_path(model_path)
     statistics = load_normalization(path, env) if path is not None else None
-    return model_policy(PPO.load(model_path, device="cpu"), statistics)
+    act = model_policy(PPO.load(model_path, device="cpu"), statistics)
+    return shared_actor(act) if load_run_config(model_path).agent == "shared" else act
+
+
+def policy_env(env_id: str, env_kwargs: dict[str, Any], agent: str = "centralised") -> gym.Env:
+    """The env a policy of ``agent`` acts in: ``gym.make``, or the parallel env as a team.
+
+    Raises:
+        ValueError: for an unknown agent, id or keyword, or a bad value.
+        gymnasium.error.Error: for an unknown Gymnasium id.
+    """
+    if agent == "centralised":
+        return make_env(env_id, **env_kwargs)
+    if agent in ("shared", "rllib"):
+        return TeamEnv(make_parallel_env(env_id, **env_kwargs))
+    raise ValueError(f"agent must be centralised, shared or rllib, got {agent!r}")
 
 
 def statistics_path(model_path: str | Path) -> Path | None:
@@ -159,42 +190,78 @@ def evaluate_policy(
     episodes: int = 10,
     seed: int = TEST_SEED,
     normalization: str | Path | None = None,
+    agent: str = "centralised",
 ) -> Evaluation:
     """Run ``model`` (deterministic), the HQP alone and the oracle on the same episodes.
 
     Args:
-        model: a trained SB3 model of the env's spaces.
+        model: a trained SB3 model of the env's spaces (of one robot's for ``shared``).
         env_id: the environment id the model acts in.
         env_kwargs: its keywords (as for ``gym.make``).
         episodes: episode count per policy (>= 1).
         seed: episode k starts from ``reset(seed=seed + k)``.
         normalization: the model's VecNormalize statistics (``None``: it has none).
+        agent: ``"centralised"`` (the model acts for the team) or ``"shared"`` (it acts for
+            each robot on its local observation, in the parallel env).
 
     Raises:
         ValueError: for fewer than one episode, a negative seed, or spaces that do not
             match the model's.
         FileNotFoundError: for a missing statistics file.
     """
-    episodes = check_count(episodes, "episodes")
-    seed = check_count(seed, "seed", low=0)
+    single_thread()
+    env = policy_env(env_id, env_kwargs, agent)
+    acting = env.env if isinstance(env, TeamEnv) else env
+    for kind in ("observation_space", "action_space"):
+        space = getattr(acting, kind)
+        space = space(acting.possible_agents[0]) if callable(space) else space
+        if space != getattr(model, kind):
+            env.close()
+            raise ValueError(
+                f"the env's {kind} {space} is not the model's {getattr(model, kind)}; "
+                "evaluate with the robot count, obstacle_slots, history and privileged "
+                "settings the model was trained with"
+            )
+    statistics = load_normalization(normalization, env) if normalization else None
+    act = model_policy(model, statistics)
+    return evaluate_actor(
+        shared_actor(act) if agent == "shared" else act, env, env_id, env_kwargs, episodes, seed
+    )
+
+
+def evaluate_actor(
+    policy: Callable[[np.ndarray], np.ndarray],
+    env: gym.Env,
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    episodes: int = 10,
+    seed: int = TEST_SEED,
+) -> Evaluation:
+    """Run ``policy`` in ``env``, and the HQP alone and the oracle, on the same episodes.
+
+    Args:
+        policy: the observation of ``env`` to its action.
+        env: the env the policy acts in (:func:`policy_env`), closed here.
+        env_id: its id; the HQP and the oracle run in ``gym.make(env_id, ...)``.
+        env_kwargs: its keywords.
+        episodes: episode count per policy (>= 1).
+        seed: episode k starts from ``reset(seed=seed + k)``.
+
+    Raises:
+        ValueError: for fewer than one episode or a negative seed.
+    """
+    try:
+        episodes = check_count(episodes, "episodes")
+        seed = check_count(seed, "seed", low=0)
+        policy_runs = run_episodes(env, policy, episodes, seed)
+    finally:
+        env.close()
     single_thread()
     mode = env_kwargs.get("action_mode", "residual")
     hqp_mode = mode if mode in _HQP_MODES else "residual"
     reference_kwargs = {**env_kwargs, "action_mode": hqp_mode}
     if mode not in _HQP_MODES:
         reference_kwargs.pop("action_scale", None)  # a residual's scale, not the policy's
-    policy_env = make_env(env_id, **env_kwargs)
-    for kind in ("observation_space", "action_space"):
-        if getattr(policy_env, kind) != getattr(model, kind):
-            policy_env.close()
-            raise ValueError(
-                f"the env's {kind} {getattr(policy_env, kind)} is not the model's "
-                f"{getattr(model, kind)}; evaluate with the robot count, obstacle_slots, "
-                "history and privileged settings the model was trained with"
-            )
-    statistics = load_normalization(normalization, policy_env) if normalization else None
-    policy_runs = run_episodes(policy_env, model_policy(model, statistics), episodes, seed)
-    policy_env.close()
     hqp_env = make_env(env_id, **reference_kwargs)
     hqp_runs = run_episodes(hqp_env, zero_policy(hqp_env), episodes, seed)
     oracle_runs = run_episodes(hqp_env, RadiusOracle(hqp_env), episodes, seed)
@@ -255,7 +322,12 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m agents.evaluate_policy",
         description="Evaluate a trained policy against the HQP alone and the radius oracle.",
     )
-    parser.add_argument("--model", required=True, type=Path, help="a model.zip of train_ppo")
+    parser.add_argument(
+        "--model",
+        required=True,
+        type=Path,
+        help="a model.zip of train_ppo or train_shared, or a checkpoint folder of train_rllib",
+    )
     parser.add_argument("--episodes", type=int, default=10, help="episodes per policy")
     parser.add_argument(
         "--seed", type=int, default=TEST_SEED, help="seed of the first episode (test seeds)"
@@ -273,21 +345,52 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _evaluate_rllib(
+    checkpoint: Path, changes: dict[str, Any], episodes: int, seed: int
+) -> Evaluation:
+    """An RLlib checkpoint's shared policy (the RLModule's deterministic action) evaluated.
+
+    Raises:
+        ModuleNotFoundError: without ray (``make rllib`` installs it in its own venv).
+        FileNotFoundError, ValueError: for a folder that is not an RLlib checkpoint of
+            :mod:`agents.train_rllib`.
+    """
+    try:
+        from agents.rllib_policy import load_rllib_policy
+    except ModuleNotFoundError as error:
+        raise ValueError(
+            f"{checkpoint} is a folder: an RLlib checkpoint needs ray ({error}); install it "
+            "with `make rllib` and run .venv-rllib/bin/python -m agents.evaluate_policy"
+        ) from None
+    policy = load_rllib_policy(checkpoint)
+    env_kwargs = {**policy.env_kwargs, **changes}
+    env = policy_env(policy.env_id, env_kwargs, "rllib")
+    return evaluate_actor(shared_actor(policy.act), env, policy.env_id, env_kwargs, episodes, seed)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command; return its exit code (2, with a message, for bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        config = load_run_config(args.model)
-        env_kwargs = {**config.environment_kwargs, **parse_env_kwargs(args.env_kwarg)}
-        statistics = statistics_path(args.model)
-        model = PPO.load(args.model, device="cpu")
-        evaluation = evaluate_policy(
-            model, config.env_id, env_kwargs, args.episodes, args.seed, normalization=statistics
-        )
+        changes = parse_env_kwargs(args.env_kwarg)
+        if args.model.is_dir():
+            evaluation = _evaluate_rllib(args.model, changes, args.episodes, args.seed)
+        else:
+            config = load_run_config(args.model)
+            model = PPO.load(args.model, device="cpu")
+            evaluation = evaluate_policy(
+                model,
+                config.env_id,
+                {**config.environment_kwargs, **changes},
+                args.episodes,
+                args.seed,
+                normalization=statistics_path(args.model),
+                agent=config.agent,
+            )
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
-    out = args.out or args.model.parent / "evaluation.json"
+    out = args.out or (args.model if args.model.is_dir() else args.model.parent) / "evaluation.json"
     write_evaluation(evaluation, out)
     print(evaluation_table(evaluation), end="")
     print(f"written: {out} and {out.with_suffix('.md')}")

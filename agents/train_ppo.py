@@ -59,6 +59,8 @@ import hqp_env
 from agents.callbacks import CriticWarmup, SaveStatistics, ValidationCallback, zero_action_head
 from agents.config import (
     CONFIG_NAME,
+    HYPERPARAMS_PATH,
+    SHARED_HYPERPARAMS_PATH,
     TEST_SEED,
     VALIDATION_SEED,
     TrainConfig,
@@ -66,7 +68,7 @@ from agents.config import (
     parse_env_kwargs,
     resolve_config,
 )
-from agents.envs import make_env, make_training_vec_env
+from agents.envs import make_env, make_parallel_env, make_shared_vec_env, make_training_vec_env
 from agents.evaluate_policy import Evaluation, evaluate_policy, evaluation_table, write_evaluation
 
 __all__ = ["MODEL_NAME", "NORMALIZE_NAME", "TrainingRun", "build_parser", "main", "train"]
@@ -77,6 +79,7 @@ NORMALIZE_NAME = "vecnormalize.pkl"
 """File name of the VecNormalize statistics beside a model."""
 BEST_NORMALIZE_NAME = "best_vecnormalize.pkl"
 """File name of the statistics of ``best_model.zip``, saved with it."""
+_MAKE_KEYS = {"centralised": "gym_make", "shared": "pettingzoo_parallel_make"}
 
 
 @dataclass(frozen=True)
@@ -95,23 +98,40 @@ class TrainingRun:
     evaluation: Evaluation | None
 
 
-def check_environment(config: TrainConfig) -> None:
+def check_environment(config: TrainConfig) -> int:
     """Build the run's environment once, so that a bad id or keyword fails before training.
 
+    Returns:
+        The VecEnv slots per env and team step: 1 for a centralised policy, the robot count
+        n for a shared one (SB3 counts one step per slot, the budget one per team step).
+
     Raises:
-        ValueError: for a bad env keyword or value (the environment's message).
-        gymnasium.error.Error: for an unknown env id.
+        ValueError: for a bad env id, keyword or value (the environment's message), or a
+            minibatch larger than a shared policy's rollout.
+        gymnasium.error.Error: for an unknown Gymnasium env id.
     """
-    make_env(config.env_id, **config.environment_kwargs).close()
+    if config.agent == "centralised":
+        make_env(config.env_id, **config.environment_kwargs).close()
+        return 1
+    env = make_parallel_env(config.env_id, **config.environment_kwargs)
+    env.close()
+    config.check_rollout(slots=len(env.possible_agents))
+    return len(env.possible_agents)
+
+
+def _vec_env(config: TrainConfig, copies: int, seed: int, monitor_dir: Path) -> VecEnv:
+    """The run's VecEnv: ``copies`` monitored envs, copy c first reset with seed + c."""
+    make = make_training_vec_env if config.agent == "centralised" else make_shared_vec_env
+    return make(config.env_id, config.environment_kwargs, copies, seed, monitor_dir)
 
 
 def write_config(config: TrainConfig, out: Path) -> None:
     """Write ``out/config.json``: the settings, derived arguments, seeds and versions."""
     record: dict[str, Any] = {
         "settings": config.to_json(),
-        "agent": "centralised",
+        "agent": config.agent,
         "privileged": config.privileged,
-        "gym_make": {"id": config.env_id, **config.environment_kwargs},
+        _MAKE_KEYS[config.agent]: {"id": config.env_id, **config.environment_kwargs},
         "ppo": {"policy": config.policy, "device": "cpu", **config.ppo_kwargs},
         "seeds": {
             "training": [config.seed + i for i in range(config.n_envs)],
@@ -142,10 +162,18 @@ def _wrapped(config: TrainConfig, venv: VecEnv, *, training: bool) -> VecEnv:
     return wrapped
 
 
-def _callbacks(config: TrainConfig, out: Path) -> tuple[list[BaseCallback], VecEnv | None]:
+def _callbacks(
+    config: TrainConfig, out: Path, slots: int
+) -> tuple[list[BaseCallback], VecEnv | None]:
+    """The run's callbacks, and the eval env to close after training.
+
+    A callback is called once per VecEnv step, which is one team step of every env copy, so
+    the frequencies in team steps divide by ``n_envs`` alone; the warm-up compares to SB3's
+    step count (``slots`` per team step) and the evaluation counts each slot's episodes.
+    """
     callbacks: list[BaseCallback] = []
     if config.warmup_steps:
-        callbacks.append(CriticWarmup(config.warmup_steps))
+        callbacks.append(CriticWarmup(config.warmup_steps * slots))
     if config.checkpoint_freq:
         callbacks.append(
             CheckpointCallback(
@@ -156,15 +184,14 @@ def _callbacks(config: TrainConfig, out: Path) -> tuple[list[BaseCallback], VecE
         )
     eval_env = None
     if config.eval_freq:
-        raw = make_training_vec_env(
-            config.env_id, config.environment_kwargs, 1, VALIDATION_SEED, out / "eval_monitor"
-        )
+        raw = _vec_env(config, 1, VALIDATION_SEED, out / "eval_monitor")
         eval_env = _wrapped(config, raw, training=False)
         callbacks.append(
             ValidationCallback(
                 eval_env,
                 seed=VALIDATION_SEED,
-                n_eval_episodes=config.eval_episodes,
+                team_size=slots,
+                n_eval_episodes=config.eval_episodes * slots,
                 eval_freq=max(config.eval_freq // config.n_envs, 1),
                 log_path=str(out),
                 best_model_save_path=str(out),
@@ -198,7 +225,7 @@ def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
         FileNotFoundError: for a missing checkpoint or statistics file.
         gymnasium.error.Error: for an unknown env id.
     """
-    check_environment(config)
+    slots = check_environment(config)
     out = Path(config.out)
     resume_path = Path(resume) if resume is not None else None
     statistics = None
@@ -212,19 +239,17 @@ def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
                     f"no normalisation statistics {statistics} beside the checkpoint"
                 )
     write_config(config, out)
-    raw = make_training_vec_env(
-        config.env_id, config.environment_kwargs, config.n_envs, config.seed, out / "monitor"
-    )
+    raw = _vec_env(config, config.n_envs, config.seed, out / "monitor")
     if statistics is not None:
         venv: VecEnv = VecNormalize.load(str(statistics), raw)
         venv.training = True
     else:
         venv = _wrapped(config, raw, training=True)
-    callbacks, eval_env = _callbacks(config, out)
+    callbacks, eval_env = _callbacks(config, out, slots)
     try:
         model = _model(config, venv, out, resume_path)
         model.set_logger(configure(str(out), ["csv", "tensorboard"]))
-        remaining = config.timesteps - (model.num_timesteps if resume_path else 0)
+        remaining = config.timesteps * slots - (model.num_timesteps if resume_path else 0)
         start = time.perf_counter()
         if remaining > 0:
             model.learn(
@@ -251,6 +276,7 @@ def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
             config.final_eval_episodes,
             TEST_SEED,
             normalization=out / NORMALIZE_NAME if config.normalize is not None else None,
+            agent=config.agent,
         )
         write_evaluation(evaluation, out / "evaluation.json")
     return TrainingRun(model_path, wall_time, evaluation)
@@ -258,7 +284,7 @@ def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
 
 _OPTIONS = (
     # (flag, setting, type, help); None defaults: the YAML's value, or TrainConfig's
-    ("--timesteps", "timesteps", int, "training env steps, summed over the envs"),
+    ("--timesteps", "timesteps", int, "training team steps (control periods), over the envs"),
     ("--n-envs", "n_envs", int, "parallel environments (subprocesses when > 1)"),
     ("--seed", "seed", int, "PPO seed; env i's first reset is seed + i"),
     ("--eval-freq", "eval_freq", int, "env steps between EvalCallback evaluations (0: none)"),
@@ -276,12 +302,25 @@ _OPTIONS = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The command-line interface of the module docstring."""
-    parser = argparse.ArgumentParser(
-        prog="python -m agents.train_ppo",
-        description="Train a PPO policy (residual on the HQP by default) on a transport env.",
-    )
+_CLI = {
+    "centralised": (
+        "python -m agents.train_ppo",
+        "Train a PPO policy (residual on the HQP by default) on a transport env.",
+        HYPERPARAMS_PATH,
+    ),
+    "shared": (
+        "python -m agents.train_shared",
+        "Train one PPO policy shared by every robot (residual on the HQP by default) on the "
+        "PettingZoo parallel transport env, each robot acting on its own observation.",
+        SHARED_HYPERPARAMS_PATH,
+    ),
+}
+
+
+def build_parser(agent: str = "centralised") -> argparse.ArgumentParser:
+    """The command-line interface of the module docstring (of agents.train_shared's)."""
+    prog, description, hyperparams = _CLI[agent]
+    parser = argparse.ArgumentParser(prog=prog, description=description)
     add = parser.add_argument
     add("--env-id", default=TrainConfig.env_id, help="registered environment id")
     add("--action-mode", default="residual", help="residual, safe_residual or direct")
@@ -298,13 +337,13 @@ def build_parser() -> argparse.ArgumentParser:
     for flag, _, kind, text in _OPTIONS:
         add(flag, type=kind, help=f"{text} (default: the hyperparameter file's)")
     add("--log-std-init", type=float, help="initial log-std (default: the file's)")
-    add("--hyperparams", type=Path, help="another hyperparameter YAML file")
+    add("--hyperparams", type=Path, default=hyperparams, help="the hyperparameter YAML file")
     add("--resume", type=Path, help="continue from a checkpoint .zip of this run")
     add("--progress-bar", action="store_true", help="show SB3's progress bar")
     return parser
 
 
-def config_from_args(args: argparse.Namespace) -> TrainConfig:
+def config_from_args(args: argparse.Namespace, agent: str = "centralised") -> TrainConfig:
     """The :class:`TrainConfig` of parsed arguments: the YAML's, then the options given.
 
     Raises:
@@ -315,7 +354,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         for _, setting, _, _ in _OPTIONS
         if getattr(args, setting) is not None
     }
-    overrides.update(out=args.out, progress_bar=args.progress_bar)
+    overrides.update(out=args.out, progress_bar=args.progress_bar, agent=agent)
     if args.log_std_init is not None:
         overrides["log_std_init"] = args.log_std_init
     env_kwargs = parse_env_kwargs(args.env_kwarg)
@@ -326,16 +365,21 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
                     f"{name} is given both as --{name.replace('_', '-')} and as --env-kwarg"
                 )
             env_kwargs[name] = getattr(args, name)
-    extra = {"path": args.hyperparams} if args.hyperparams is not None else {}
-    return resolve_config(args.env_id, args.action_mode, overrides, env_kwargs, **extra)
+    return resolve_config(args.env_id, args.action_mode, overrides, env_kwargs, args.hyperparams)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command; return its exit code (2, with a message, for bad input)."""
-    parser = build_parser()
+def main(argv: Sequence[str] | None = None, agent: str = "centralised") -> int:
+    """Run the command; return its exit code (2, with a message, for bad input).
+
+    Args:
+        argv: the arguments (default: the command line's).
+        agent: ``"centralised"`` for this module's command, ``"shared"`` for
+            :mod:`agents.train_shared`'s.
+    """
+    parser = build_parser(agent)
     args = parser.parse_args(argv)
     try:
-        config = config_from_args(args)
+        config = config_from_args(args, agent)
         check_environment(config)
         if args.resume is not None and not args.resume.is_file():
             raise FileNotFoundError(f"no checkpoint {args.resume}")
