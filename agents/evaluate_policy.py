@@ -6,8 +6,13 @@ Usage::
         --model results/rl/TransportMiscalibrated-v0/residual/seed0/model.zip \
         --episodes 50 --seed 100000 --out eval.json
 
-The environment is the one the model was trained on (the ``config.json`` beside the model),
-with the ``--env-kwarg`` changes; the VecNormalize statistics beside the model
+``--model`` is a ``model.zip`` of :mod:`agents.train_ppo` (a centralised policy) or of
+:mod:`agents.train_shared` (one policy for every robot, run robot by robot on each one's
+local observation in the PettingZoo parallel env, :class:`~agents.team_env.TeamEnv`), or the
+checkpoint folder of :mod:`agents.train_rllib` (its shared RLModule, deterministic; needs ray:
+run it with ``.venv-rllib/bin/python``, see ``make rllib``). The environment is the one the
+model was trained on (the ``config.json`` beside the model, or inside the checkpoint), with
+the ``--env-kwarg`` changes; the VecNormalize statistics beside the model
 (``vecnormalize.pkl``, or :func:`~agents.config.normalization_path`'s name for a best model
 or a checkpoint) are loaded with it, frozen. :func:`evaluate_policy` runs the policy
 (deterministic: the Gaussian's mean), the HQP alone (a = 0 in ``residual`` mode, or in
@@ -18,7 +23,8 @@ divided by each robot's true wheel-radius ratio) on episodes from seeds ``seed``
 (``policy``, ``hqp``, ``oracle``) the JSON has ``success_rate``, ``mean_time_to_goal``,
 ``mean_pin_force``, ``p95_pin_force``, ``max_pin_force``, ``cost_sum``,
 ``collision_episodes`` and more (:class:`~agents.episodes.PolicyMetrics`), and every
-episode. It goes to ``--out`` (default ``evaluation.json`` beside the model) and ``.md``
+episode. It goes to ``--out`` (default ``evaluation.json`` beside the model or the checkpoint
+folder) and ``.md``
 beside it, and the table is printed. The reported evaluations use seeds from 100000
 (:data:`~agents.config.TEST_SEED`), disjoint from training and validation. Exit code 2, with
 a message, for bad input. ``PPO.load`` unpickles: load only files you trust.
@@ -225,7 +231,12 @@ def evaluate_policy(
     statistics = load_normalization(normalization, env) if normalization else None
     act = model_policy(model, statistics)
     return evaluate_actor(
-        shared_actor(act) if agent == "shared" else act, env, env_id, env_kwargs, episodes, seed
+        act if agent == "centralised" else shared_actor(act),
+        env,
+        env_id,
+        env_kwargs,
+        episodes,
+        seed,
     )
 
 
@@ -390,7 +401,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
-    out = args.out or (args.model if args.model.is_dir() else args.model.parent) / "evaluation.json"
+    out = args.out or args.model.parent / "evaluation.json"  # beside an RLlib checkpoint too
     write_evaluation(evaluation, out)
     print(evaluation_table(evaluation), end="")
     print(f"written: {out} and {out.with_suffix('.md')}")

@@ -14,7 +14,10 @@ this does:
   end, every slot's info has ``TimeLimit.truncated = True`` and the ``terminal_observation``,
   so PPO bootstraps the value of the cut-off state instead of treating it as terminal.
 - **Seeding.** :meth:`seed` (which ``PPO(..., seed=k)`` calls) seeds copy c's next reset with
-  k + c, as the centralised trainer seeds env c; later resets continue each copy's generator.
+  k + c, as the centralised trainer seeds env c; later resets, the automatic ones at an
+  episode's end among them, continue each copy's generator.
+
+Rendering gives one frame per copy (:meth:`get_images`), not one per slot.
 """
 
 from __future__ import annotations
@@ -48,10 +51,13 @@ class SharedPolicyVecEnv(VecEnv):
         first = self.envs[0]
         self.agents = list(first.possible_agents)
         self.team_size = len(self.agents)
+        agent = self.agents[0]
         for env in self.envs[1:]:
-            if env.possible_agents != self.agents or env.observation_space(
-                self.agents[0]
-            ) != first.observation_space(self.agents[0]):
+            if (
+                env.possible_agents != self.agents
+                or env.observation_space(agent) != first.observation_space(agent)
+                or env.action_space(agent) != first.action_space(agent)
+            ):
                 raise ValueError(
                     "every env of a SharedPolicyVecEnv must have the same robots and spaces; "
                     f"got {env.possible_agents} against {self.agents}"
@@ -71,14 +77,20 @@ class SharedPolicyVecEnv(VecEnv):
         return self._seeds
 
     def reset(self) -> np.ndarray:
-        """Reset every copy (with the seeds of :meth:`seed`, once) and observe every slot."""
+        """Reset every copy and observe every slot.
+
+        The seeds of :meth:`seed` and the options of :meth:`set_options` serve this reset
+        only.
+        """
         rows = []
         for copy, env in enumerate(self.envs):
-            observations, infos = env.reset(seed=self._seeds[copy * self.team_size])
+            first = copy * self.team_size
+            observations, infos = env.reset(seed=self._seeds[first], options=self._options[first])
             rows.append(self._stacked(observations))
             for index, agent in enumerate(self.agents):
-                self.reset_infos[copy * self.team_size + index] = infos[agent]
-        self._seeds = [None] * self.num_envs
+                self.reset_infos[first + index] = infos[agent]
+        self._reset_seeds()
+        self._reset_options()
         return np.concatenate(rows)
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -113,12 +125,11 @@ class SharedPolicyVecEnv(VecEnv):
                 for index, info in enumerate(slot_infos):
                     info["terminal_observation"] = observations[copy * n + index].copy()
                     info["TimeLimit.truncated"] = not terminated
-                reset_observations, reset_infos = env.reset(seed=self._seeds[copy * n])
+                reset_observations, reset_infos = env.reset()  # the copy's generator goes on
                 observations[slots] = self._stacked(reset_observations)
                 for index, agent in enumerate(self.agents):
                     self.reset_infos[copy * n + index] = reset_infos[agent]
             infos.extend(slot_infos)
-        self._seeds = [None] * self.num_envs
         self._actions = None
         return observations, rewards, dones, infos
 
@@ -139,11 +150,20 @@ class SharedPolicyVecEnv(VecEnv):
     def env_method(
         self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any
     ) -> list[Any]:
-        """Call the method of the copy behind each slot of ``indices``."""
-        return [
-            getattr(self._env_of(slot), method_name)(*method_args, **method_kwargs)
-            for slot in self._get_indices(indices)
-        ]
+        """Call the method once per copy behind the slots of ``indices``.
+
+        Returns:
+            One result per slot: its copy's.
+        """
+        slots = list(self._get_indices(indices))
+        copies = dict.fromkeys(slot // self.team_size for slot in slots)  # in order, once each
+        for copy in copies:
+            copies[copy] = getattr(self.envs[copy], method_name)(*method_args, **method_kwargs)
+        return [copies[slot // self.team_size] for slot in slots]
+
+    def get_images(self) -> list[np.ndarray | None]:
+        """Each copy's frame (``render_mode="rgb_array"``), once per copy."""
+        return [env.render() for env in self.envs]
 
     def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
         """False for every slot: the copies are PettingZoo envs, not Gymnasium wrappers."""

@@ -119,6 +119,34 @@ def check_environment(config: TrainConfig) -> int:
     return len(env.possible_agents)
 
 
+def check_resumable(config: TrainConfig, checkpoint: Path) -> None:
+    """Check that a checkpoint's policy acts in the run's env (a shared one: each robot's).
+
+    Raises:
+        FileNotFoundError: for a missing checkpoint.
+        ValueError: for a checkpoint of other spaces (e.g. a centralised policy resumed by
+            agents.train_shared, or another history setting).
+    """
+    if not checkpoint.is_file():
+        raise FileNotFoundError(f"no checkpoint {checkpoint}")
+    if config.agent == "centralised":
+        env = make_env(config.env_id, **config.environment_kwargs)
+        spaces = (env.observation_space, env.action_space)
+    else:
+        env = make_parallel_env(config.env_id, **config.environment_kwargs)
+        agent = env.possible_agents[0]
+        spaces = (env.observation_space(agent), env.action_space(agent))
+    env.close()
+    model = PPO.load(checkpoint, device="cpu")
+    if (model.observation_space, model.action_space) != spaces:
+        raise ValueError(
+            f"the checkpoint {checkpoint} acts in {model.observation_space} → "
+            f"{model.action_space}, not in this run's {spaces[0]} → {spaces[1]} "
+            f"({config.agent} policy); resume it with the trainer, id and keywords it was "
+            "trained with"
+        )
+
+
 def _vec_env(config: TrainConfig, copies: int, seed: int, monitor_dir: Path) -> VecEnv:
     """The run's VecEnv: ``copies`` monitored envs, copy c first reset with seed + c."""
     make = make_training_vec_env if config.agent == "centralised" else make_shared_vec_env
@@ -285,15 +313,21 @@ def train(config: TrainConfig, resume: str | Path | None = None) -> TrainingRun:
 _OPTIONS = (
     # (flag, setting, type, help); None defaults: the YAML's value, or TrainConfig's
     ("--timesteps", "timesteps", int, "training team steps (control periods), over the envs"),
-    ("--n-envs", "n_envs", int, "parallel environments (subprocesses when > 1)"),
+    (
+        "--n-envs",
+        "n_envs",
+        int,
+        "parallel environments (train_ppo: subprocesses when > 1; train_shared: copies of the "
+        "parallel env in this process)",
+    ),
     ("--seed", "seed", int, "PPO seed; env i's first reset is seed + i"),
-    ("--eval-freq", "eval_freq", int, "env steps between EvalCallback evaluations (0: none)"),
+    ("--eval-freq", "eval_freq", int, "team steps between EvalCallback evaluations (0: none)"),
     ("--eval-episodes", "eval_episodes", int, "episodes per EvalCallback evaluation"),
-    ("--checkpoint-freq", "checkpoint_freq", int, "env steps between checkpoints (0: none)"),
+    ("--checkpoint-freq", "checkpoint_freq", int, "team steps between checkpoints (0: none)"),
     ("--final-eval-episodes", "final_eval_episodes", int, "test episodes at the end (0: none)"),
-    ("--warmup-steps", "warmup_steps", int, "env steps during which only the critic learns"),
+    ("--warmup-steps", "warmup_steps", int, "team steps during which only the critic learns"),
     ("--learning-rate", "learning_rate", float, "Adam step size"),
-    ("--n-steps", "n_steps", int, "steps per env per rollout"),
+    ("--n-steps", "n_steps", int, "steps per env (train_shared: per robot) per rollout"),
     ("--batch-size", "batch_size", int, "minibatch size"),
     ("--n-epochs", "n_epochs", int, "optimisation epochs per rollout"),
     ("--gamma", "gamma", float, "discount per control period"),
@@ -381,8 +415,8 @@ def main(argv: Sequence[str] | None = None, agent: str = "centralised") -> int:
     try:
         config = config_from_args(args, agent)
         check_environment(config)
-        if args.resume is not None and not args.resume.is_file():
-            raise FileNotFoundError(f"no checkpoint {args.resume}")
+        if args.resume is not None:
+            check_resumable(config, args.resume)
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
         parser.error(str(error))
     run = train(config, resume=args.resume)

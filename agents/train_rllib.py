@@ -33,7 +33,8 @@ machine is the fastest (PPO samples and learns in turn, so a remote worker adds 
 transfers); on a cluster, give one per core to use.
 
 The run leaves ``--out``/``checkpoint`` (``Algorithm.save_to_path``, written at the end
-however small the budget, replacing an older one) with a ``config.json`` inside it and
+however small the budget, every ``--checkpoint-every`` iterations on the way and when the
+run is interrupted, each save replacing the older one) with a ``config.json`` inside it and
 beside it: the env id, the keywords of ``pettingzoo.make`` (``action_mode`` among them),
 ``privileged``, the seed, the budget, the PPO settings and the library versions. The policy
 is ``checkpoint/learner_group/learner/rl_module/shared`` (:mod:`agents.rllib_policy` loads
@@ -202,6 +203,7 @@ def train(
     resume: str | Path | None = None,
     address: str | None = None,
     num_cpus: int | None = None,
+    checkpoint_every: int = 10,
     log: Callable[[str], None] = print,
 ) -> RllibRun:
     """Train (or resume) RLlib PPO up to ``config.timesteps`` team steps and save it.
@@ -213,6 +215,8 @@ def train(
         address: a running Ray cluster to join (``"auto"``, ``"HOST:6379"``); ``None``
             starts a local Ray unless one is running in this process.
         num_cpus: CPUs of a local Ray (default: the machine's cores).
+        checkpoint_every: save the checkpoint every so many iterations on the way (0:
+            only at the end, or when interrupted).
         log: where the per-iteration lines go.
 
     Raises:
@@ -229,7 +233,7 @@ def train(
         else:
             algo = ppo_config(config).build_algo()
         try:
-            return _iterate(algo, config, log)
+            return _iterate(algo, config, log, checkpoint_every)
         finally:
             algo.stop()
     finally:
@@ -237,24 +241,38 @@ def train(
             ray.shutdown()
 
 
-def _iterate(algo: Algorithm, config: RllibConfig, log: Callable[[str], None]) -> RllibRun:
-    """Train ``algo`` until it has sampled ``config.timesteps`` team steps, then save it."""
+def _iterate(
+    algo: Algorithm, config: RllibConfig, log: Callable[[str], None], checkpoint_every: int
+) -> RllibRun:
+    """Train ``algo`` until it has sampled ``config.timesteps`` team steps, then save it.
+
+    Every ``checkpoint_every`` iterations (0: never) the checkpoint is saved on the way, and
+    an interrupted run (Ctrl-C) saves where it stands before it stops.
+    """
     steps = sampled_steps(algo)
     iterations, wall_time = 0, 0.0
-    while steps < config.timesteps:
-        start = time.perf_counter()
-        result = algo.train()
-        elapsed = time.perf_counter() - start
-        new_steps = sampled_steps(algo)
-        iterations += 1
-        wall_time += elapsed
-        log(
-            f"iteration {algo.iteration}: {new_steps}/{config.timesteps} env steps "
-            f"(+{new_steps - steps} in {elapsed:.1f} s, "
-            f"{(new_steps - steps) / elapsed:.0f} env steps/s), "
-            f"mean team return {team_return(result):.2f}"
-        )
-        steps = new_steps
+    try:
+        while steps < config.timesteps:
+            start = time.perf_counter()
+            result = algo.train()
+            elapsed = time.perf_counter() - start
+            new_steps = sampled_steps(algo)
+            iterations += 1
+            wall_time += elapsed
+            log(
+                f"iteration {algo.iteration}: {new_steps}/{config.timesteps} env steps "
+                f"(+{new_steps - steps} in {elapsed:.1f} s, "
+                f"{(new_steps - steps) / elapsed:.0f} env steps/s), "
+                f"mean team return {team_return(result):.2f}"
+            )
+            steps = new_steps
+            if checkpoint_every and iterations % checkpoint_every == 0 and steps < config.timesteps:
+                checkpoint = save_checkpoint(algo, config, config.record(versions()))
+                log(f"checkpoint at {steps} env steps: {checkpoint}")
+    except KeyboardInterrupt:
+        checkpoint = save_checkpoint(algo, config, config.record(versions()))
+        log(f"interrupted at {sampled_steps(algo)} env steps; checkpoint {checkpoint}")
+        raise
     record = config.record(versions())
     checkpoint = save_checkpoint(algo, config, record)
     rate = f", {steps / wall_time:.0f} env steps/s" if wall_time > 0 else ""
@@ -304,6 +322,13 @@ def build_parser() -> argparse.ArgumentParser:
     add("--address", help="join this running Ray cluster (e.g. auto) instead of a local Ray")
     add("--num-cpus", type=int, help="CPUs of the local Ray (default: the machine's cores)")
     add("--resume", type=Path, metavar="CHECKPOINT_DIR", help="continue from this checkpoint")
+    add(
+        "--checkpoint-every",
+        type=int,
+        default=10,
+        metavar="K",
+        help="also save the checkpoint every K iterations (0: only at the end; default 10)",
+    )
     defaults = PPOSettings()
     for flag, name, kind, text in _PPO_OPTIONS:
         metavar = flag.lstrip("-").replace("-", "_").upper()
@@ -385,6 +410,8 @@ def run_command(argv: Sequence[str] | None = None) -> RllibRun:
     args = parser.parse_args(argv)
     if args.num_cpus is not None and args.num_cpus < 1:
         parser.error(f"--num-cpus must be >= 1, got {args.num_cpus}")
+    if args.checkpoint_every < 0:
+        parser.error(f"--checkpoint-every must be >= 0, got {args.checkpoint_every}")
     if args.address is not None and args.num_cpus is not None:
         parser.error("--num-cpus sets a local Ray's CPUs; a cluster (--address) has its own")
     try:
@@ -393,7 +420,13 @@ def run_command(argv: Sequence[str] | None = None) -> RllibRun:
     except (ValueError, FileNotFoundError) as error:
         parser.error(str(error))
     try:
-        return train(config, resume=args.resume, address=args.address, num_cpus=args.num_cpus)
+        return train(
+            config,
+            resume=args.resume,
+            address=args.address,
+            num_cpus=args.num_cpus,
+            checkpoint_every=args.checkpoint_every,
+        )
     except ConnectionError as error:
         parser.error(
             f"no Ray cluster at --address {args.address} ({error}); start one with "

@@ -29,9 +29,8 @@ import time
 import ray
 from ray.rllib.execution.rollout_ops import synchronous_parallel_sample
 
-from agents.rllib_config import PPOSettings, RllibConfig
 from agents.rllib_setup import ppo_config, register_transport_env
-from agents.train_rllib import sampled_steps
+from agents.train_rllib import build_parser, config_from_args, sampled_steps
 
 RUNNERS = (1, 2)
 
@@ -61,8 +60,10 @@ def iteration_rate(algo) -> float:
 
 def measure(runners: int, batch: int, iterations: int, env_kwargs: dict) -> tuple[float, float]:
     """Mean sampling and iteration throughputs [team steps/s] with ``runners`` env runners."""
-    settings = PPOSettings(train_batch_size=batch, minibatch_size=min(256, batch))
-    config = RllibConfig(num_env_runners=runners, env_kwargs=env_kwargs, ppo=settings)
+    options = ["--num-env-runners", str(runners), "--train-batch-size", str(batch)]
+    options += ["--minibatch-size", str(min(256, batch))]
+    options += [f"--env-kwarg={key}={value}" for key, value in env_kwargs.items()]
+    config = config_from_args(build_parser().parse_args(options))  # the trainer's defaults
     algo = ppo_config(config).build_algo()
     try:
         algo.train()  # warm-up

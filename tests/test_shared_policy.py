@@ -4,6 +4,7 @@ evaluated."""
 
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -64,6 +65,66 @@ def test_a_timeout_is_a_truncation_with_the_terminal_observation():
         assert info["TimeLimit.truncated"] is True  # PPO bootstraps the cut-off state
         assert info["terminal_observation"].shape == first[slot].shape
         assert not np.array_equal(info["terminal_observation"], observations[slot])  # reset
+
+
+class EndingEnv:
+    """A two-robot stand-in for the parallel env whose episodes end by a true termination
+    (the goal reached) after two steps."""
+
+    render_mode = None
+
+    def __init__(self):
+        self.possible_agents = ["robot_0", "robot_1"]
+        self.steps = 0
+
+    def observation_space(self, agent):
+        return gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+    def action_space(self, agent):
+        return gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    def reset(self, seed=None, options=None):
+        self.steps = 0
+        return self._observations(), {agent: {} for agent in self.possible_agents}
+
+    def step(self, actions):
+        self.steps += 1
+        ended = dict.fromkeys(self.possible_agents, self.steps == 2)
+        untimed = dict.fromkeys(self.possible_agents, False)
+        rewards = dict.fromkeys(self.possible_agents, 1.0)
+        infos = {agent: {} for agent in self.possible_agents}
+        return self._observations(), rewards, ended, untimed, infos
+
+    def _observations(self):
+        return {agent: np.full(3, self.steps / 10, np.float32) for agent in self.possible_agents}
+
+
+def test_a_true_end_is_not_a_truncation():
+    venv = SharedPolicyVecEnv([EndingEnv])
+    venv.reset()
+    venv.step(zeros(venv))
+    observations, _, dones, infos = venv.step(zeros(venv))
+    assert dones.all()
+    assert [info["TimeLimit.truncated"] for info in infos] == [False, False]
+    np.testing.assert_array_equal(infos[0]["terminal_observation"], np.full(3, 0.2, np.float32))
+    np.testing.assert_array_equal(observations, 0.0)  # the copy was reset
+
+
+def test_another_seed_gives_other_episodes():
+    def first_observations(seed):
+        venv = adapter()
+        venv.seed(seed)
+        return venv.reset()
+
+    np.testing.assert_array_equal(first_observations(1), first_observations(1))
+    assert not np.array_equal(first_observations(1), first_observations(2))
+
+
+def test_the_adapter_renders_one_frame_per_copy():
+    venv = adapter(copies=2, render_mode="rgb_array", render_width=320, render_height=240)
+    venv.reset()
+    frames = venv.get_images()
+    assert len(frames) == 2 and frames[0].shape == (240, 320, 3)
 
 
 def test_ppo_seeds_the_adapter_and_its_runs_repeat():
@@ -170,6 +231,18 @@ def test_the_shared_hyperparameters_count_a_rollout_per_robot():
     config = resolve_config(ENV_ID, "residual", {"agent": "shared"}, path=SHARED_HYPERPARAMS_PATH)
     assert config.agent == "shared" and config.env_kwargs["action_scale"] == [0.2, 0.7]
     assert config.ppo["n_steps"] * ROBOTS == 2048
+
+
+def test_a_centralised_checkpoint_is_not_resumed_as_a_shared_one(tmp_path, capsys):
+    centralised = PPO("MlpPolicy", make_env(ENV_ID, **SHORT), device="cpu")
+    centralised.save(tmp_path / "centralised.zip")
+    with pytest.raises(SystemExit) as exit_info:
+        train_shared.main(
+            ["--resume", str(tmp_path / "centralised.zip"), "--out", str(tmp_path / "run")]
+        )
+    assert exit_info.value.code == 2
+    assert "resume it with the trainer, id and keywords" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()  # nothing written, no config.json replaced
 
 
 @pytest.mark.parametrize(

@@ -18,8 +18,8 @@ default: &shared
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  gamma: 0.99
-  gae_lambda: 0.95
+  gamma: 0.9  # the discount of the centralised residual (see ppo.yml)
+  gae_lambda: 0.9
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
@@ -31,6 +31,8 @@ default: &shared
       env_kwargs: {}
       zero_head: false
       warmup_steps: 0
+      gamma: 0.99
+      gae_lambda: 0.95
       policy_kwargs:
         log_std_init: -0.5
         net_arch: [128, 128]

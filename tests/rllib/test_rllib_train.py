@@ -100,3 +100,13 @@ def test_resume_rejects_settings_and_non_checkpoints(trained, tmp_path, capsys):
         run_command(["--resume", str(tmp_path)])
     assert exit_info.value.code == 2
     assert "rllib_checkpoint.json" in capsys.readouterr().err
+
+
+def test_the_checkpoint_is_saved_on_the_way(ray_session, tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["--timesteps", "128", "--out", str(out), "--checkpoint-every", "1"]
+    run = run_command([*argv, *ENV_KWARGS, *TINY_PPO])
+    assert run.iterations == 2
+    printed = capsys.readouterr().out
+    assert printed.count("checkpoint at 64 env steps") == 1  # after the first iteration
+    assert read_checkpoint_config(run.checkpoint)["timesteps"] == 128
