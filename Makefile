@@ -56,10 +56,11 @@ bench: $(VENV)/.core
 	for script in control_step world_step mission env_step; do \
 		OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/$$script.py || exit 1; done
 
-# The residual-RL study behind the README's table: trains every seed not yet in results/rl/
-# (two runs side by side), evaluates every policy, the HQP and the oracle on 50 test episodes,
-# and writes the rliable aggregates and the learning curves (docs/rl/).
-rl-results: $(VENV)/.dev
+# The RL study behind the README's tables: trains every seed not yet in results/rl/ (two
+# runs side by side; the RLlib ones in the RLlib venv), evaluates every policy, the HQP and the
+# oracle on 50 test episodes, and writes the rliable aggregates and the learning curves
+# (docs/rl/).
+rl-results: $(VENV)/.dev $(RLLIB_VENV)/.rllib
 	OPENBLAS_NUM_THREADS=1 $(PY) -m agents.study all --jobs 2 --episodes 50
 
 clean:

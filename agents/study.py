@@ -11,16 +11,20 @@ The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter
 ``n_timesteps``), on the training seeds fixed in advance (0, 1, 2, ...):
 
 - on ``hqp_env/TransportMiscalibrated-v0``: residual PPO (5 seeds), safe-residual PPO
-  (3 seeds) and plain PPO (``direct``, 3 seeds);
+  (3 seeds) and plain PPO (``direct``, 3 seeds), and one residual policy shared by every
+  robot, trained with SB3 (``shared``, :mod:`agents.train_shared`, 3 seeds) and with RLlib
+  (``rllib``, :mod:`agents.train_rllib`, 3 seeds at 100k team steps, in the RLlib venv of
+  ``make rllib``);
 - on ``hqp_env/TransportRandomPlant-v0``: residual PPO (5 seeds).
 
-**train** runs :mod:`agents.train_ppo` for every (task, method, seed) whose
-``results/rl/<task>/<method>/seed<k>/model.zip`` is missing, logging under
-``runs/study/`` (git-ignored), and as each run ends copies its small artifacts, the final
-``model.zip``, ``vecnormalize.pkl``, ``config.json`` and ``evaluations.npz`` (the
-EvalCallback's validation curve), to the results folder, so that a study cut short keeps
-every finished seed and the next call trains only what is missing. No run is ever trained
-with a privileged observation.
+**train** runs the method's trainer (:data:`METHODS`) for every (task, method, seed) whose
+``results/rl/<task>/<method>/seed<k>/model.zip`` (an RLlib run: ``checkpoint/``) is
+missing, logging under ``runs/study/`` (git-ignored), and as each run ends copies its small
+artifacts to the results folder: the final ``model.zip``, ``vecnormalize.pkl``,
+``config.json`` and ``evaluations.npz`` (the EvalCallback's validation curve; an RLlib run
+has none), or an RLlib run's checkpoint folder. So a study cut short keeps every finished
+seed, and the next call trains only what is missing. No run is ever trained with a
+privileged observation.
 
 **evaluate** runs every committed policy, and once per task the HQP alone and the radius
 oracle, on ``--episodes`` test episodes from seed 100000 (:data:`~agents.config.TEST_SEED`),
@@ -47,11 +51,21 @@ import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 from agents.config import TEST_SEED
 from hqp_env.world.specs import check_count
 
-__all__ = ["RESULTS", "STUDY", "StudyRun", "main", "missing_runs", "study_runs"]
+__all__ = [
+    "METHODS",
+    "RESULTS",
+    "STUDY",
+    "Method",
+    "StudyRun",
+    "main",
+    "missing_runs",
+    "study_runs",
+]
 
 RESULTS = Path("results/rl")
 """The committed results: one folder per task, method and seed."""
@@ -61,15 +75,57 @@ ARTIFACTS = ("model.zip", "vecnormalize.pkl", "config.json", "evaluations.npz")
 """What is copied from a finished run into its results folder."""
 
 STUDY: dict[str, dict[str, int]] = {
-    "hqp_env/TransportMiscalibrated-v0": {"residual": 5, "safe_residual": 3, "direct": 3},
+    "hqp_env/TransportMiscalibrated-v0": {
+        "residual": 5,
+        "safe_residual": 3,
+        "direct": 3,
+        "shared": 3,
+        "rllib": 3,
+    },
     "hqp_env/TransportRandomPlant-v0": {"residual": 5},
 }
-"""Task → method (the action mode) → number of training seeds (0, 1, ...)."""
+"""Task → method → number of training seeds (0, 1, ...)."""
+
+
+@dataclass(frozen=True)
+class Method:
+    """How a method of the study trains.
+
+    Attributes:
+        module: the training command's module.
+        action_mode: its ``--action-mode``.
+        rllib: it runs in the RLlib venv (:data:`RLLIB_PYTHON`), its policy a checkpoint
+            folder.
+        timesteps: its budget in team steps; ``None``: its hyperparameter file's.
+    """
+
+    module: str
+    action_mode: str
+    rllib: bool = False
+    timesteps: int | None = None
+
+
+METHODS = {
+    "residual": Method("agents.train_ppo", "residual"),
+    "safe_residual": Method("agents.train_ppo", "safe_residual"),
+    "direct": Method("agents.train_ppo", "direct"),
+    "shared": Method("agents.train_shared", "residual"),
+    "rllib": Method("agents.train_rllib", "residual", rllib=True, timesteps=100_000),
+}
+"""The methods: the centralised policies in their three action modes, and one residual
+policy shared by every robot, with SB3 and with RLlib (at 100k team steps: RLlib samples
+several times slower here)."""
+RLLIB_PYTHON = Path(".venv-rllib/bin/python")
+"""The RLlib venv's interpreter (``make rllib``)."""
+RLLIB_CHECKPOINT = "checkpoint"
+"""An RLlib run's checkpoint folder, in its output folder and in its results folder."""
 TRAINING_ORDER = (
     ("hqp_env/TransportMiscalibrated-v0", "residual"),
     ("hqp_env/TransportRandomPlant-v0", "residual"),
     ("hqp_env/TransportMiscalibrated-v0", "safe_residual"),
     ("hqp_env/TransportMiscalibrated-v0", "direct"),
+    ("hqp_env/TransportMiscalibrated-v0", "shared"),
+    ("hqp_env/TransportMiscalibrated-v0", "rllib"),
 )
 """The order the groups are trained in: the residual policies first."""
 EVAL_FREQ = 25_000
@@ -84,7 +140,7 @@ class StudyRun:
 
     Attributes:
         env_id: the task.
-        method: the action mode (``residual``, ``safe_residual``, ``direct``).
+        method: a key of :data:`METHODS`.
         seed: the training seed.
     """
 
@@ -107,6 +163,12 @@ class StudyRun:
         """``runs/study/<task>/<method>/seed<k>``."""
         return LOGS / self.task / self.method / f"seed{self.seed}"
 
+    @property
+    def policy(self) -> Path:
+        """The committed policy: ``model.zip``, or an RLlib run's checkpoint folder."""
+        name = RLLIB_CHECKPOINT if METHODS[self.method].rllib else "model.zip"
+        return self.results / name
+
 
 def study_runs() -> list[StudyRun]:
     """Every run of :data:`STUDY`, in :data:`TRAINING_ORDER` (a cut study has whole groups)."""
@@ -121,41 +183,39 @@ def study_runs() -> list[StudyRun]:
 
 def missing_runs() -> list[StudyRun]:
     """The runs whose final model is not in the results folder yet."""
-    return [run for run in study_runs() if not (run.results / "model.zip").is_file()]
+    return [run for run in study_runs() if not run.policy.exists()]
 
 
 def _command(run: StudyRun, timesteps: int | None) -> list[str]:
-    command = [
-        sys.executable,
-        "-m",
-        "agents.train_ppo",
-        "--env-id",
-        run.env_id,
-        "--action-mode",
-        run.method,
-        "--seed",
-        str(run.seed),
-        "--out",
-        str(run.logs),
-        "--final-eval-episodes",
-        "0",
-        "--eval-freq",
-        str(EVAL_FREQ),
-        "--eval-episodes",
-        str(EVAL_EPISODES),
-    ]
-    if timesteps is not None:
-        command += ["--timesteps", str(timesteps)]
+    method = METHODS[run.method]
+    python = str(RLLIB_PYTHON) if method.rllib else sys.executable
+    command = [python, "-m", method.module, "--env-id", run.env_id]
+    command += ["--action-mode", method.action_mode, "--seed", str(run.seed)]
+    command += ["--out", str(run.logs)]
+    if not method.rllib:
+        command += ["--final-eval-episodes", "0", "--eval-freq", str(EVAL_FREQ)]
+        command += ["--eval-episodes", str(EVAL_EPISODES)]
+    budget = timesteps if timesteps is not None else method.timesteps
+    if budget is not None:
+        command += ["--timesteps", str(budget)]
     return command
 
 
 def _collect(run: StudyRun) -> None:
-    """Copy a finished run's artifacts into its results folder (the model last)."""
+    """Copy a finished run's artifacts into its results folder (the policy last)."""
     run.results.mkdir(parents=True, exist_ok=True)
     for name in sorted(ARTIFACTS, key=lambda name: name == "model.zip"):
         source = run.logs / name
         if source.is_file():
             shutil.copy2(source, run.results / name)
+    if METHODS[run.method].rllib:
+        shutil.copytree(run.logs / RLLIB_CHECKPOINT, run.results / RLLIB_CHECKPOINT)
+
+
+def _finished(run: StudyRun) -> bool:
+    """Whether a run's output folder holds its final policy."""
+    name = RLLIB_CHECKPOINT if METHODS[run.method].rllib else "model.zip"
+    return (run.logs / name).exists()
 
 
 def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
@@ -164,6 +224,10 @@ def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
     Each run's stdout and stderr go to ``runs/study/<task>/<method>/seed<k>.log``.
     """
     pending = missing_runs()
+    if any(METHODS[run.method].rllib for run in pending) and not RLLIB_PYTHON.is_file():
+        raise FileNotFoundError(
+            f"the RLlib runs need {RLLIB_PYTHON}: build the RLlib venv with `make rllib`"
+        )
     failed: list[StudyRun] = []
     active: dict[subprocess.Popen, tuple[StudyRun, float]] = {}
     environment = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
@@ -180,7 +244,7 @@ def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
         time.sleep(2.0)
         for process in [process for process in active if process.poll() is not None]:
             run, start = active.pop(process)
-            if process.returncode == 0 and (run.logs / "model.zip").is_file():
+            if process.returncode == 0 and _finished(run):
                 _collect(run)
                 print(
                     f"finished {run.task} {run.method} seed {run.seed} in "
@@ -211,10 +275,8 @@ def evaluate(episodes: int) -> None:
 
     A summary already written for the same episode count (and newer than its model) is kept.
     """
-    from agents.config import load_run_config
     from agents.envs import make_env
     from agents.episodes import run_episodes, summarise, zero_policy
-    from agents.evaluate_policy import load_policy
     from baselines.oracle import RadiusOracle
 
     for env_id in STUDY:
@@ -245,29 +307,70 @@ def evaluate(episodes: int) -> None:
         (RESULTS / task / "references.json").write_text(json.dumps(record, indent=2) + "\n")
         print(f"{task}: HQP and oracle on {episodes} test episodes", flush=True)
     for run in study_runs():
-        model_path = run.results / "model.zip"
-        if not model_path.is_file() or _up_to_date(
-            run.results / "summary.json", episodes, model_path
-        ):
+        stamp = run.policy / "rllib_checkpoint.json" if METHODS[run.method].rllib else run.policy
+        if not run.policy.exists() or _up_to_date(run.results / "summary.json", episodes, stamp):
             continue
-        config = load_run_config(model_path)
-        env = make_env(config.env_id, **config.environment_kwargs)
-        policy = load_policy(model_path, env)
-        policy_runs = run_episodes(env, policy, episodes, TEST_SEED)
-        env.close()
-        summary = {
-            "env_id": run.env_id,
-            "method": run.method,
-            "seed": run.seed,
-            "privileged": config.privileged,
-            "timesteps": config.timesteps,
-            "episodes": episodes,
-            "test_seed": TEST_SEED,
-            "metrics": asdict(summarise(policy_runs)),
-            "episode_mean_pin_forces": [e.mean_pin_force for e in policy_runs],
-        }
+        if METHODS[run.method].rllib:
+            summary = _rllib_summary(run, episodes)
+        else:
+            summary = _summary(run, episodes)
         (run.results / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         print(f"evaluated {run.task} {run.method} seed {run.seed}", flush=True)
+
+
+def _summary(run: StudyRun, episodes: int) -> dict[str, Any]:
+    """The test episodes of an SB3 policy, centralised or shared by the robots."""
+    from agents.config import load_run_config
+    from agents.episodes import run_episodes
+    from agents.evaluate_policy import load_policy, policy_env
+
+    config = load_run_config(run.policy)
+    env = policy_env(config.env_id, config.environment_kwargs, config.agent)
+    policy_runs = run_episodes(env, load_policy(run.policy, env), episodes, TEST_SEED)
+    env.close()
+    return _summary_record(run, config.privileged, config.timesteps, episodes, policy_runs)
+
+
+def _rllib_summary(run: StudyRun, episodes: int) -> dict[str, Any]:
+    """The test episodes of an RLlib checkpoint.
+
+    agents.evaluate_policy plays them in the RLlib venv (it needs ray).
+    """
+    from agents.episodes import EpisodeStats
+
+    if not RLLIB_PYTHON.is_file():
+        raise FileNotFoundError(
+            f"evaluating {run.policy} needs {RLLIB_PYTHON}: build it with `make rllib`"
+        )
+    out = run.logs / "test_evaluation.json"
+    command = [str(RLLIB_PYTHON), "-m", "agents.evaluate_policy", "--model", str(run.policy)]
+    command += ["--episodes", str(episodes), "--seed", str(TEST_SEED), "--out", str(out)]
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    evaluation = json.loads(out.read_text())
+    record = json.loads((run.policy / "config.json").read_text())
+    policy_runs = [EpisodeStats(**episode) for episode in evaluation["policy_episodes"]]
+    return _summary_record(
+        run, bool(record["privileged"]), int(record["timesteps"]), episodes, policy_runs
+    )
+
+
+def _summary_record(
+    run: StudyRun, privileged: bool, timesteps: int, episodes: int, policy_runs: list
+) -> dict[str, Any]:
+    """A run's ``summary.json``: its settings, its metrics and each episode's pin force."""
+    from agents.episodes import summarise
+
+    return {
+        "env_id": run.env_id,
+        "method": run.method,
+        "seed": run.seed,
+        "privileged": privileged,
+        "timesteps": timesteps,
+        "episodes": episodes,
+        "test_seed": TEST_SEED,
+        "metrics": asdict(summarise(policy_runs)),
+        "episode_mean_pin_forces": [e.mean_pin_force for e in policy_runs],
+    }
 
 
 def build_parser() -> argparse.ArgumentParser:

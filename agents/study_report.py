@@ -26,6 +26,8 @@ _METHOD_NAMES = {
     "residual": "residual PPO",
     "safe_residual": "safe-residual PPO",
     "direct": "plain PPO (direct)",
+    "shared": "shared-policy PPO (SB3)",
+    "rllib": "shared-policy PPO (RLlib)",
 }
 
 
@@ -221,7 +223,7 @@ def plot_curves(results: Path, task_name: str, env_id: str, path: Path) -> None:
         references = _validation_references(env_id, episodes, VALIDATION_SEED)
         axis.axhline(references["hqp"], color="black", linestyle="--", label="HQP alone")
         axis.axhline(references["oracle"], color="grey", linestyle=":", label="radius oracle")
-    axis.set_xlabel("env steps")
+    axis.set_xlabel("team steps (control periods)")
     axis.set_ylabel("mean pin force on validation episodes [N]")
     axis.set_title(f"{task_name}: learning curves (95 % bootstrap band)")
     axis.legend(fontsize="small")

@@ -1,0 +1,50 @@
+"""The study's plan: which runs it has, the command each trains with, what counts as done."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from agents import study
+from agents.study import METHODS, RLLIB_PYTHON, StudyRun
+
+
+def test_the_plan_has_every_method_and_seed_in_the_training_order():
+    runs = study.study_runs()
+    assert len(runs) == sum(sum(methods.values()) for methods in study.STUDY.values())
+    groups = [(run.env_id, run.method) for run in runs]
+    assert groups == sorted(groups, key=study.TRAINING_ORDER.index)  # whole groups, in order
+    misc = "hqp_env/TransportMiscalibrated-v0"
+    assert [r.seed for r in runs if (r.env_id, r.method) == (misc, "shared")] == [0, 1, 2]
+    assert {run.method for run in runs} == set(METHODS)
+
+
+def test_each_method_trains_with_its_own_command():
+    misc = "hqp_env/TransportMiscalibrated-v0"
+    centralised = study._command(StudyRun(misc, "direct", 1), None)
+    assert centralised[:3] == [sys.executable, "-m", "agents.train_ppo"]
+    assert centralised[centralised.index("--action-mode") + 1] == "direct"
+    assert "--eval-freq" in centralised and "--timesteps" not in centralised  # the YAML's
+    shared = study._command(StudyRun(misc, "shared", 0), 1000)
+    assert shared[2] == "agents.train_shared" and shared[-2:] == ["--timesteps", "1000"]
+    rllib = study._command(StudyRun(misc, "rllib", 2), None)
+    assert rllib[:3] == [str(RLLIB_PYTHON), "-m", "agents.train_rllib"]
+    assert rllib[rllib.index("--timesteps") + 1] == str(METHODS["rllib"].timesteps)
+    assert "--eval-freq" not in rllib  # RLlib has no EvalCallback
+
+
+def test_a_run_is_done_when_its_policy_is_committed(tmp_path, monkeypatch):
+    monkeypatch.setattr(study, "RESULTS", tmp_path)
+    run = StudyRun("hqp_env/TransportMiscalibrated-v0", "rllib", 0)
+    assert run in study.missing_runs()
+    (tmp_path / run.task / "rllib" / "seed0" / "checkpoint").mkdir(parents=True)
+    assert run not in study.missing_runs()
+    assert run.policy == tmp_path / run.task / "rllib" / "seed0" / "checkpoint"
+    assert StudyRun(run.env_id, "shared", 0).policy.name == "model.zip"
+
+
+def test_rllib_runs_need_the_rllib_venv(tmp_path, monkeypatch):
+    monkeypatch.setattr(study, "RESULTS", tmp_path)
+    monkeypatch.setattr(study, "RLLIB_PYTHON", Path(tmp_path / "no-venv" / "python"))
+    with pytest.raises(FileNotFoundError, match="make rllib"):
+        study.train(jobs=1)
