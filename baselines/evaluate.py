@@ -6,6 +6,8 @@ Usage::
     python -m baselines.evaluate --scenario sim2 --controller nullspace --out results
     python -m baselines.evaluate --scenario my_mission.yaml --controller hqp --planner on
     python -m baselines.evaluate --monte-carlo 20 --controller hqp --controller weighted_qp
+    python -m baselines.evaluate --monte-carlo 200 --workers 2
+    .venv-rllib/bin/python -m baselines.evaluate --monte-carlo 2000 --ray-address auto
     python -m baselines.evaluate --scenario sim2 --video docs/images/sim2_hqp.gif
 
 Without ``--scenario`` and ``--controller`` it runs the paper's set (:data:`PAPER_SET`): Sim I
@@ -17,6 +19,15 @@ runs beside the paper's numbers and the targets they allow to check, is written 
 ``--monte-carlo N`` runs the controllers (all four by default) over N random scenarios instead
 and writes ``DIR/monte_carlo.json`` and ``DIR/monte_carlo.md``. Exit code 2, with a message,
 for bad input.
+
+``--workers K`` runs the Monte Carlo runs (scenario x controller) in K local processes, one
+BLAS thread each (default: serially in this process). ``--ray-address ADDR`` runs them as Ray
+tasks instead, where ray is importable (the rllib venv: ``make rllib``, then
+``.venv-rllib/bin/python -m baselines.evaluate ...``): ``auto`` or ``HOST:6379`` joins a running
+cluster (``ray start --head`` on one machine, ``ray start --address=HEAD:6379`` on the others,
+each with this package installed), ``local`` starts a Ray on this machine for the command and
+shuts it down after. Not both at once. For the same seeds the files are those of a serial
+run, except each run's wall-clock ``median_control_step_us`` (:mod:`baselines.parallel`).
 
 ``--video PATH`` also writes an animation of the run, drawn by the project's renderer
 (:class:`~hqp_env.render.TransportRenderer`, headless): a looping GIF or WebP, chosen by
@@ -41,6 +52,7 @@ from tqdm import tqdm
 
 from baselines.monte_carlo import monte_carlo, monte_carlo_table, write_monte_carlo
 from baselines.paper import PAPER_SET
+from baselines.parallel import ray_available
 from baselines.registry import CONTROLLER_NAMES
 from baselines.runs import RunResult, RunSpec, execute, write_run
 from baselines.summary import markdown_summary
@@ -88,6 +100,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--monte-carlo", type=int, metavar="N", help="run N seeded random scenarios instead"
     )
     parser.add_argument("--seed-start", type=int, default=0, help="first Monte Carlo seed")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        metavar="K",
+        help="run the Monte Carlo runs in K local processes (default: serially, in this one)",
+    )
+    parser.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        help="run the Monte Carlo runs as Ray tasks (rllib venv): 'auto' or HOST:6379 joins a "
+        "running cluster, 'local' starts a Ray on this machine",
+    )
     parser.add_argument("--no-figures", action="store_true", help="write metrics only")
     parser.add_argument(
         "--video",
@@ -184,6 +208,32 @@ def _checked(args: argparse.Namespace) -> None:
             raise ValueError("--monte-carlo draws its own scenarios; drop --scenario")
         if args.planner == "on":
             raise ValueError("--monte-carlo runs without the planner; drop --planner on")
+    _checked_backend(args)
+
+
+def _checked_backend(args: argparse.Namespace) -> None:
+    """Raise ValueError for bad ``--workers`` / ``--ray-address`` arguments."""
+    if args.workers is None and args.ray_address is None:
+        return
+    if args.monte_carlo is None:
+        raise ValueError(
+            "--workers and --ray-address run the Monte Carlo runs in parallel; add "
+            "--monte-carlo N, or drop them"
+        )
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(
+            f"--workers needs a count >= 1 (1 runs serially in this process), got {args.workers}"
+        )
+    if args.workers is not None and args.ray_address is not None:
+        raise ValueError(
+            "--workers (local processes) and --ray-address (Ray tasks) exclude each other; "
+            "give one of them"
+        )
+    if args.ray_address is not None and not ray_available():
+        raise ValueError(
+            "--ray-address needs ray, which this Python cannot import: build the rllib venv "
+            "with `make rllib` and run `.venv-rllib/bin/python -m baselines.evaluate ...`"
+        )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -198,6 +248,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 seed_start=args.seed_start,
                 time_limit=args.time_limit,
                 progress=not args.quiet,
+                workers=args.workers,
+                ray_address=args.ray_address,
             )
             write_monte_carlo(report, args.out)
             print(monte_carlo_table(report))
@@ -212,6 +264,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
+        return 2
+    except ConnectionError as error:
+        print(
+            f"error: no Ray cluster at --ray-address {args.ray_address} ({error}); start one "
+            "with `ray start --head`, or use --ray-address local for a Ray on this machine",
+            file=sys.stderr,
+        )
         return 2
     print(markdown_summary(results))
     print(f"results written to {args.out}/")

@@ -6,6 +6,11 @@ mean over the runs where it exists (``time_to_goal_s`` over the successful runs 
 95 % bootstrap confidence interval from :func:`scipy.stats.bootstrap` (BCa, seeded; the
 percentile method when BCa is undefined). Samples of one value, or of identical values, get
 the value itself as their interval.
+
+The runs (scenario x controller) go serially in this process by default, or, through
+:func:`baselines.parallel.run_all`, in ``workers`` local processes or as Ray tasks at
+``ray_address``. The report is the same in every case, key for key and bit for bit, except
+each run's wall-clock ``median_control_step_us``.
 """
 
 from __future__ import annotations
@@ -21,8 +26,9 @@ import numpy as np
 from scipy.stats import bootstrap
 from tqdm import tqdm
 
-from baselines.runs import RunSpec, execute
-from hqp_env.scenarios import random_scenario
+from baselines.parallel import run_all
+from baselines.runs import RunSpec
+from hqp_env.scenarios import Scenario, random_scenario
 from hqp_env.world.specs import check_count
 
 __all__ = [
@@ -96,6 +102,8 @@ def monte_carlo(
     seed_start: int = 0,
     time_limit: float | None = None,
     progress: bool = True,
+    workers: int | None = None,
+    ray_address: str | None = None,
 ) -> dict[str, Any]:
     """Run every controller on ``count`` random scenarios and summarise.
 
@@ -105,26 +113,32 @@ def monte_carlo(
         seed_start: seed of the first scenario.
         time_limit: if given, every scenario's time limit [s] (a short horizon for tests).
         progress: show a tqdm progress bar.
+        workers: run in this many local processes; ``None`` or 1: serially in this process.
+        ray_address: run as Ray tasks at this address (``"auto"``, ``"HOST:6379"``, or
+            ``"local"`` for a new Ray on this machine; :mod:`baselines.parallel`); not with
+            ``workers``.
 
     Returns:
         ``{"seeds", "controllers": {name: {"runs": [metrics...], "summary": {metric: ci}}}}``.
 
     Raises:
-        ValueError: for a count below 1 or an unknown controller.
+        ValueError: for a count below 1, an unknown controller, or a bad backend
+            (:func:`~baselines.parallel.check_backend`).
+        ConnectionError: when no Ray cluster answers at ``ray_address``.
     """
     check_count(count, "the Monte Carlo count")
     seeds = list(range(seed_start, seed_start + count))
-    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in controllers}
-    bar = tqdm(total=count * len(controllers), desc="monte carlo", disable=not progress)
-    for seed in seeds:
-        scenario = random_scenario(seed)
-        if time_limit is not None:
-            scenario = scenario.with_changes(time_limit=time_limit)
-        for name in controllers:
-            bar.set_postfix_str(f"seed {seed} {name}")
-            runs[name].append({"seed": seed, **execute(RunSpec(scenario, name)).metrics})
+    specs = [RunSpec(_scenario(seed, time_limit), name) for seed in seeds for name in controllers]
+    with tqdm(total=len(specs), desc="monte carlo", disable=not progress) as bar:
+
+        def finished(spec: RunSpec) -> None:
+            bar.set_postfix_str(f"seed {spec.scenario.seed} {spec.controller}")
             bar.update()
-    bar.close()
+
+        metrics = run_all(specs, workers=workers, ray_address=ray_address, on_done=finished)
+    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in controllers}
+    for spec, values in zip(specs, metrics, strict=True):
+        runs[spec.controller].append({"seed": spec.scenario.seed, **values})
     report: dict[str, Any] = {"seeds": seeds, "confidence": CONFIDENCE, "controllers": {}}
     for name, results in runs.items():
         summary = {
@@ -133,6 +147,12 @@ def monte_carlo(
         }
         report["controllers"][name] = {"runs": results, "summary": summary}
     return report
+
+
+def _scenario(seed: int, time_limit: float | None) -> Scenario:
+    """Random scenario ``seed``, with its time limit [s] replaced if one is given."""
+    scenario = random_scenario(seed)
+    return scenario if time_limit is None else scenario.with_changes(time_limit=time_limit)
 
 
 def _cell(interval: dict[str, Any]) -> str:
