@@ -16,6 +16,7 @@ reported evaluations start from :data:`TEST_SEED`.
 
 from __future__ import annotations
 
+import argparse
 import copy
 import inspect
 import json
@@ -38,6 +39,7 @@ __all__ = [
     "TEST_SEED",
     "VALIDATION_SEED",
     "TrainConfig",
+    "add_env_kwarg_option",
     "hyperparameters",
     "load_run_config",
     "normalization_path",
@@ -320,6 +322,15 @@ def resolve_config(
         values["normalize"] = {}
     values.update(overrides)
     return TrainConfig(**values)
+
+
+ENV_KWARG_HELP = "any other env keyword (YAML value, e.g. time_limit=20); repeatable"
+"""The help of a trainer's ``--env-kwarg`` option."""
+
+
+def add_env_kwarg_option(parser: argparse.ArgumentParser, text: str = ENV_KWARG_HELP) -> None:
+    """Add the repeatable ``--env-kwarg KEY=VALUE`` option (read by :func:`parse_env_kwargs`)."""
+    parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help=text)
 
 
 def parse_env_kwargs(items: Iterable[str]) -> dict[str, Any]:

@@ -46,7 +46,13 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
-from agents.config import TEST_SEED, load_run_config, normalization_path, parse_env_kwargs
+from agents.config import (
+    TEST_SEED,
+    add_env_kwarg_option,
+    load_run_config,
+    normalization_path,
+    parse_env_kwargs,
+)
 from agents.envs import make_env, make_parallel_env, single_thread
 from agents.episodes import EpisodeStats, PolicyMetrics, run_episodes, summarise, zero_policy
 from agents.shared_vec_env import SharedPolicyVecEnv
@@ -343,12 +349,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--seed", type=int, default=TEST_SEED, help="seed of the first episode (test seeds)"
     )
-    parser.add_argument(
-        "--env-kwarg",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="change an env keyword of the training run (YAML value); repeatable",
+    add_env_kwarg_option(
+        parser, "change an env keyword of the training run (YAML value); repeatable"
     )
     parser.add_argument(
         "--out", type=Path, help="JSON output (default: evaluation.json beside the model)"

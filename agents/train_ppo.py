@@ -64,6 +64,7 @@ from agents.config import (
     TEST_SEED,
     VALIDATION_SEED,
     TrainConfig,
+    add_env_kwarg_option,
     normalization_path,
     parse_env_kwargs,
     resolve_config,
@@ -361,13 +362,7 @@ def build_parser(agent: str = "centralised") -> argparse.ArgumentParser:
     add("--out", default=TrainConfig.out, help="output folder")
     add("--scenario", help="built-in name, 'random' or a file (default: the id's)")
     add("--n-robots", type=int, help="robots of scenario 'random' (default: the id's)")
-    add(
-        "--env-kwarg",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="any other env keyword (YAML value, e.g. time_limit=20); repeatable",
-    )
+    add_env_kwarg_option(parser)
     for flag, _, kind, text in _OPTIONS:
         add(flag, type=kind, help=f"{text} (default: the hyperparameter file's)")
     add("--log-std-init", type=float, help="initial log-std (default: the file's)")

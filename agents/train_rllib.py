@@ -69,7 +69,7 @@ from ray.rllib.utils.metrics import (
 )
 
 import hqp_env
-from agents.config import hyperparameters, parse_env_kwargs
+from agents.config import add_env_kwarg_option, hyperparameters, parse_env_kwargs
 from agents.rllib_config import (
     CHECKPOINT_NAME,
     PPOSettings,
@@ -302,13 +302,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add = parser.add_argument
     add("--env-id", help=f"registered environment id (default {RllibConfig.env_id})")
-    add(
-        "--env-kwarg",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="any other env keyword (YAML value, e.g. time_limit=20); repeatable",
-    )
+    add_env_kwarg_option(parser)
     add("--action-mode", help="residual (default), safe_residual or direct")
     add(
         "--timesteps",

@@ -8,34 +8,16 @@ import pytest
 from baselines.evaluate import main
 from baselines.parallel import THREAD_VARIABLES, ray_available
 
-WALL_CLOCK = "median_control_step_us"
-# 3 scenarios x 2 controllers, 4 s each: the mounting and some carrying (S2) in every run.
-TINY = ["--monte-carlo", "3", "--seed-start", "4", "--time-limit", "4", "--quiet"]
-CONTROLLERS = ["--controller", "hqp", "--controller", "weighted_qp"]
 
-
-def without_wall_clock(report: dict) -> dict:
-    """The report without each run's wall-clock step time, the one key that may differ."""
-    for entry in report["controllers"].values():
-        for run in entry["runs"]:
-            assert run.pop(WALL_CLOCK) > 0
-    return report
-
-
-def test_two_workers_write_the_serial_runs_files(tmp_path):
+def test_two_workers_write_the_serial_runs_files(tiny_monte_carlo):
     environment = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    assert main([*TINY, *CONTROLLERS, "--out", str(tmp_path / "serial")]) == 0
-    assert main([*TINY, *CONTROLLERS, "--workers", "2", "--out", str(tmp_path / "two")]) == 0
-    serial, two = (
-        without_wall_clock(json.loads((tmp_path / out / "monte_carlo.json").read_text()))
-        for out in ("serial", "two")
-    )
+    serial, serial_table = tiny_monte_carlo("serial")
+    two, two_table = tiny_monte_carlo("two", "--workers", "2")
     assert serial["seeds"] == [4, 5, 6]
     assert [run["seed"] for run in two["controllers"]["weighted_qp"]["runs"]] == [4, 5, 6]
     assert two == serial
     assert json.dumps(two) == json.dumps(serial), "same keys in the same order, same bits"
-    tables = [(tmp_path / out / "monte_carlo.md").read_text() for out in ("serial", "two")]
-    assert tables[0] == tables[1]
+    assert serial_table == two_table
     assert {name: os.environ.get(name) for name in THREAD_VARIABLES} == environment
 
 
