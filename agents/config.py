@@ -89,7 +89,7 @@ class TrainConfig:
 
     Attributes:
         env_id: a registered id, e.g. ``hqp_env/TransportMiscalibrated-v0``.
-        action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        action_mode: ``"residual"``, ``"gain_residual"``, ``"direct"`` or ``"safe_residual"``.
         env_kwargs: every other keyword of ``gym.make(env_id, ...)``.
         timesteps: training team steps (control periods), summed over the envs (>= 1).
         n_envs: parallel environments (for ``centralised``, a ``SubprocVecEnv`` when > 1;

@@ -17,9 +17,10 @@ the ``--env-kwarg`` changes; the VecNormalize statistics beside the model
 or a checkpoint) are loaded with it, frozen. :func:`evaluate_policy` runs the policy
 (deterministic: the Gaussian's mean), the HQP alone (a = 0 in ``residual`` mode, or in
 ``safe_residual`` mode if the model was trained in it: both send the HQP's command bit for
-bit) and the radius oracle (:class:`~baselines.oracle.RadiusOracle`: the HQP's command
-divided by each robot's true wheel-radius ratio) on episodes from seeds ``seed``,
-``seed + 1``, ...: the same scenarios, plant draws and noise for all three. Per policy
+bit, as ``gain_residual`` does) and the radius oracle
+(:class:`~baselines.oracle.RadiusOracle`: the HQP's command divided by each robot's true
+wheel-radius ratio) on episodes from seeds ``seed``, ``seed + 1``, ...: the same scenarios,
+plant draws and noise for all three. Per policy
 (``policy``, ``hqp``, ``oracle``) the JSON has ``success_rate``, ``mean_time_to_goal``,
 ``mean_pin_force``, ``p95_pin_force``, ``max_pin_force``, ``cost_sum``,
 ``collision_episodes`` and more (:class:`~agents.episodes.PolicyMetrics`), and every

@@ -49,8 +49,8 @@ MODE_DEFAULTS = {
     "direct": {"zero_head": False, "initial_log_std": -0.5},
 }
 """The start of the policy per action mode, as in ``agents/hyperparams/ppo.yml``: in the
-residual modes (``residual``, ``safe_residual``) exactly the HQP with a small exploration, in
-``direct`` RLlib's small random head and a wider one."""
+residual modes (``residual``, ``gain_residual``, ``safe_residual``) exactly the HQP with a
+small exploration, in ``direct`` RLlib's small random head and a wider one."""
 
 
 @dataclass(frozen=True)
@@ -153,7 +153,7 @@ class RllibConfig:
 
     Attributes:
         env_id: a registered id of :data:`hqp_env.envs.registration.ENV_IDS`.
-        action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        action_mode: ``"residual"``, ``"gain_residual"``, ``"direct"`` or ``"safe_residual"``.
         env_kwargs: every other keyword of ``transport_v0.parallel_env`` over the id's.
         timesteps: team steps (env steps, one per control period) to sample in all (>= 1);
             training stops after the iteration that reaches them.

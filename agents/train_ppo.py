@@ -358,7 +358,8 @@ def build_parser(agent: str = "centralised") -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=prog, description=description)
     add = parser.add_argument
     add("--env-id", default=TrainConfig.env_id, help="registered environment id")
-    add("--action-mode", default="residual", help="residual, safe_residual or direct")
+    modes = "residual, gain_residual, safe_residual or direct"
+    add("--action-mode", default="residual", help=modes)
     add("--out", default=TrainConfig.out, help="output folder")
     add("--scenario", help="built-in name, 'random' or a file (default: the id's)")
     add("--n-robots", type=int, help="robots of scenario 'random' (default: the id's)")

@@ -303,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     add = parser.add_argument
     add("--env-id", help=f"registered environment id (default {RllibConfig.env_id})")
     add_env_kwarg_option(parser)
-    add("--action-mode", help="residual (default), safe_residual or direct")
+    add("--action-mode", help="residual (default), gain_residual, safe_residual or direct")
     add(
         "--timesteps",
         type=int,

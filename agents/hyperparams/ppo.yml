@@ -75,6 +75,10 @@ hqp_env/TransportMiscalibrated-v0: &plant_task
     log_std_init: -2.0
     net_arch: [128, 128]
   action_modes:
+    gain_residual:
+      # u = u_hqp (1 + g a): gains of up to ±25 % (a radius within ±10 % needs ±11 %)
+      env_kwargs:
+        action_scale: [0.25, 0.25]
     safe_residual:
       # trained, and committed, before the discount pilots
       gamma: 0.99

@@ -5,6 +5,12 @@ the HQP controller's command at the current state:
 
 - ``residual``: u = u_hqp + s ⊙ a. The world saturates every wheel on its own at
   [ω_min, ω_max] (:mod:`hqp_env.world.wheels`), as a motor driver does.
+- ``gain_residual``: u = u_hqp ⊙ (1 + s ⊙ a), s dimensionless gains in (0, 1]: a residual
+  proportional to the HQP's command, robot by robot and component by component, saturated
+  in the same way. A wheel of the radius ρ r instead of r moves the robot at ρ u, so the
+  radius oracle is the gain 1/ρ - 1; the policy has to learn it. The residual vanishes with
+  the command: where the HQP stops (at a goal) the team stops too. A component the HQP
+  leaves at 0 cannot be corrected.
 - ``direct``: u = s ⊙ a, saturated in the same way. The controller still runs: its stage
   machine decides when the payload is mounted, and its command is observed.
 - ``safe_residual``: u = :meth:`~hqp_env.TransportController.track` (u_hqp + s ⊙ a), the
@@ -27,7 +33,7 @@ leave the robots a little further from the shape than the HQP's own (a few centi
 most in the tests). If ``track`` fails (its solver reports a failure), it sends zero
 commands and the step's ``info["fallback"]`` is True.
 
-At a = 0 both residual modes send u_hqp itself, bit for bit (``track`` returns the HQP's
+At a = 0 the three residual modes send u_hqp itself, bit for bit (``track`` returns the HQP's
 output unchanged when the reference is its command).
 """
 
@@ -40,10 +46,20 @@ import numpy as np
 from hqp_env.controller import ControlOutput, TransportController
 from hqp_env.params import ControllerParams
 
-__all__ = ["RESIDUAL_FRACTION", "ActionMap", "Commands", "checked_action", "largest_speeds"]
+__all__ = [
+    "DEFAULT_GAIN",
+    "RESIDUAL_FRACTION",
+    "ActionMap",
+    "Commands",
+    "checked_action",
+    "largest_speeds",
+]
 
 RESIDUAL_FRACTION = 0.5
 """Default residual scale as a fraction of the largest speeds (*ours*)."""
+DEFAULT_GAIN = 0.25
+"""Default ``gain_residual`` scale, the same for v and ω (*ours*): a correction of up to ±25 %
+of the HQP's command, above the ±11 % that wheel radii within ±10 % need."""
 
 
 def largest_speeds(params: ControllerParams) -> np.ndarray:
@@ -90,8 +106,9 @@ class ActionMap:
     """The commands of an action in one action mode (module doc).
 
     Args:
-        mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
-        scale: (s_v [m/s], s_ω [rad/s]) of an action of 1.
+        mode: ``"residual"``, ``"gain_residual"``, ``"direct"`` or ``"safe_residual"``.
+        scale: (s_v [m/s], s_ω [rad/s]) of an action of 1; dimensionless gains in
+            ``gain_residual`` mode.
     """
 
     def __init__(self, mode: str, scale: np.ndarray) -> None:
@@ -114,6 +131,8 @@ class ActionMap:
         step = action * self.scale
         if self.mode == "direct":
             return Commands(step, False)
+        if self.mode == "gain_residual":
+            return Commands(output.commands * (1.0 + step), False)
         reference = output.commands + step
         if self.mode == "residual":
             return Commands(reference, False)

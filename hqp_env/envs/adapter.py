@@ -31,7 +31,7 @@ class CoreAdapter(EzPickle):
 
     Args:
         scenario: built-in name, ``"random"``, file path or :class:`Scenario`.
-        action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        action_mode: ``"residual"``, ``"gain_residual"``, ``"direct"`` or ``"safe_residual"``.
         render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
         render_width: frame width [px].
         render_height: frame height [px].

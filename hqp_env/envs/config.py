@@ -38,7 +38,7 @@ __all__ = [
     "split_options",
 ]
 
-ACTION_MODES = ("residual", "direct", "safe_residual")
+ACTION_MODES = ("residual", "gain_residual", "direct", "safe_residual")
 """Accepted ``action_mode`` values (see :mod:`hqp_env.envs.actions`)."""
 START_MODES = ("carrying", "mission")
 """Accepted ``start`` values: S2 with the payload mounted, or the scenario's full mission."""
@@ -97,7 +97,9 @@ class EpisodeConfig:
             the largest speed below (checked against the scenario's wheels). ``None``: the
             largest speeds the wheel limits allow, v_max = r max|ω_wheel| and
             ω_max = 2 v_max / b, in ``direct`` mode, and half of them in ``residual`` and
-            ``safe_residual`` modes.
+            ``safe_residual`` modes. In ``gain_residual`` mode the pair is dimensionless
+            gains (g_v, g_ω), each in (0, 1] so that no command changes sign; ``None``:
+            (0.25, 0.25).
         n_robots: robot count of ``scenario="random"`` (fixed, so that the spaces are);
             ``None`` (default): 4 for ``"random"``, the scenario's own count otherwise. Given
             with a fixed scenario, it must equal the scenario's count.
@@ -172,12 +174,21 @@ class EpisodeConfig:
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
 
-def check_for_params(episode: EpisodeConfig, params: ControllerParams) -> None:
+def check_for_params(
+    episode: EpisodeConfig, params: ControllerParams, action_mode: str = "residual"
+) -> None:
     """Check the episode's ``dt`` and ``action_scale`` against a scenario's robots.
 
+    Args:
+        episode: the episode's settings.
+        params: the scenario's controller parameters.
+        action_mode: the env's action mode; its ``action_scale`` is gains in
+            ``gain_residual`` mode.
+
     Raises:
-        ValueError: for a dt above :func:`longest_period`, or an action scale above
-            ``MAX_SCALE_RATIO`` times :func:`~hqp_env.envs.actions.largest_speeds`.
+        ValueError: for a dt above :func:`longest_period`, an action scale above
+            ``MAX_SCALE_RATIO`` times :func:`~hqp_env.envs.actions.largest_speeds`, or a
+            gain above 1 in ``gain_residual`` mode.
     """
     longest = longest_period(params)
     if episode.dt > longest:
@@ -185,7 +196,14 @@ def check_for_params(episode: EpisodeConfig, params: ControllerParams) -> None:
             f"dt must be > 0 and <= {longest:.3g} s, the longest control period the physics "
             f"substeps keep stable, got {episode.dt!r}; use a shorter control period"
         )
-    if episode.action_scale is not None:
+    if episode.action_scale is not None and action_mode == "gain_residual":
+        for index, value in enumerate(episode.action_scale):
+            if value > 1.0:
+                raise ValueError(
+                    f"action_scale[{index}] is a gain in gain_residual mode and must be at "
+                    f"most 1 (a command of u_hqp (1 + g a) that keeps its sign), got {value!r}"
+                )
+    elif episode.action_scale is not None:
         bound = MAX_SCALE_RATIO * largest_speeds(params)
         for index, (value, top, unit) in enumerate(
             zip(episode.action_scale, bound, ("m/s", "rad/s"), strict=True)

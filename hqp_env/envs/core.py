@@ -34,7 +34,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hqp_env.controller import ControlOutput, Stage
-from hqp_env.envs.actions import RESIDUAL_FRACTION, ActionMap, largest_speeds
+from hqp_env.envs.actions import DEFAULT_GAIN, RESIDUAL_FRACTION, ActionMap, largest_speeds
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
 from hqp_env.envs.history import HISTORY_FEATURES, PLANT_FEATURES, RobotHistory, plant_features
 from hqp_env.envs.observation import FeatureBuilder, Features
@@ -75,7 +75,7 @@ class TransportCore:
 
     Args:
         scenario: built-in name, ``"random"``, file path or :class:`Scenario`.
-        action_mode: ``"residual"``, ``"direct"`` or ``"safe_residual"``.
+        action_mode: ``"residual"``, ``"gain_residual"``, ``"direct"`` or ``"safe_residual"``.
         episode: start, scales, limits and slots.
         plant: disturbances and noise.
         weights: reward weights.
@@ -103,7 +103,7 @@ class TransportCore:
         self.source = ScenarioSource(
             scenario, episode.start, plant, episode.n_robots, episode.planner
         )
-        check_for_params(episode, self.source.params)
+        check_for_params(episode, self.source.params, action_mode)
         self.n = self.source.n
         self._current: TransportSimulation | None = None
         self.output: ControlOutput | None = None
@@ -128,7 +128,7 @@ class TransportCore:
 
     @property
     def action_scale(self) -> np.ndarray:
-        """(s_v [m/s], s_ω [rad/s]) that an action of 1 stands for.
+        """(s_v [m/s], s_ω [rad/s]) that an action of 1 stands for (gains in ``gain_residual``).
 
         Raises:
             RuntimeError: before the first :meth:`reset`.
@@ -171,7 +171,9 @@ class TransportCore:
             self._builder = FeatureBuilder(scenario, self.episode.obstacle_slots)
             self._builder_scenario = scenario
             scale = self.episode.action_scale
-            if scale is None:
+            if scale is None and self.action_mode == "gain_residual":
+                scale = (DEFAULT_GAIN, DEFAULT_GAIN)
+            elif scale is None:
                 fraction = 1.0 if self.action_mode == "direct" else RESIDUAL_FRACTION
                 scale = fraction * largest_speeds(scenario.params)
             self._actions = ActionMap(self.action_mode, np.asarray(scale))

@@ -36,7 +36,7 @@ class TransportParallelEnv(CoreAdapter, ParallelEnv):
     ## Action Space
 
     ``Box(-1, 1, (2,), float32)`` per agent: (a_v, a_ω) of its robot, in the same action
-    modes as :class:`~hqp_env.envs.TransportEnv` (``residual``, ``direct``,
+    modes as :class:`~hqp_env.envs.TransportEnv` (``residual``, ``gain_residual``, ``direct``,
     ``safe_residual``): the team's actions are stacked in robot order and applied together
     (``safe_residual`` solves one hierarchy for the whole team).
 

@@ -40,6 +40,7 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     | ``action_mode`` | command u | default s |
     |---|---|---|
     | ``"residual"`` | u_hqp + s ⊙ a, each wheel saturated by the world | (v_max, ω_max) / 2 |
+    | ``"gain_residual"`` | u_hqp ⊙ (1 + s ⊙ a), saturated likewise; s gains ≤ 1 | (0.25, 0.25) |
     | ``"direct"`` | s ⊙ a, each wheel saturated by the world | (v_max, ω_max) |
     | ``"safe_residual"`` | ``TransportController.track(u_hqp + s ⊙ a)`` | (v_max, ω_max) / 2 |
 
@@ -53,8 +54,9 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     guarantees on the command, not on the physical formation error: the bodies follow the
     commands through traction and inertia, so the true ||d - d*|| may lag a few centimetres
     behind the HQP's own. If the tracking QP fails, zero commands are sent and
-    ``info["fallback"]`` is True. At a = 0, ``residual`` and ``safe_residual`` send u_hqp bit
-    for bit, so the episode is the HQP's own.
+    ``info["fallback"]`` is True. ``gain_residual`` scales the HQP's command robot by robot
+    (a wheel-radius error is such a scale), so its residual vanishes where the HQP stops. At
+    a = 0 the three residual modes send u_hqp bit for bit, so the episode is the HQP's own.
 
     ## Observation Space
 
@@ -135,7 +137,8 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
       ``"u_trap"``), ``"random"`` (a new :func:`~hqp_env.scenarios.random_scenario` per
       reset with ``n_robots`` robots), a scenario file path or a
       :class:`~hqp_env.scenarios.Scenario`. Default ``"experiment"``.
-    - ``action_mode``: ``"residual"`` (default), ``"direct"`` or ``"safe_residual"``.
+    - ``action_mode``: ``"residual"`` (default), ``"gain_residual"``, ``"direct"`` or
+      ``"safe_residual"``.
     - ``render_mode``: ``None``, ``"rgb_array"`` (frames (height, width, 3) uint8) or
       ``"human"`` (a pygame window at ``1 / dt`` frames per second).
     - ``render_width``, ``render_height``: frame size [px], default 640 x 480, at least
