@@ -10,12 +10,13 @@ Usage::
 The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter file's
 ``n_timesteps``), on the training seeds fixed in advance (0, 1, 2, ...):
 
-- on ``hqp_env/TransportMiscalibrated-v0``: residual PPO (5 seeds), safe-residual PPO
+- on ``hqp_env/TransportMiscalibrated-v0``: residual PPO (5 seeds), gain-residual PPO
+  (``gain_residual``: a residual proportional to the HQP's command, 5 seeds), safe-residual PPO
   (3 seeds) and plain PPO (``direct``, 3 seeds), and one residual policy shared by every
   robot, trained with SB3 (``shared``, :mod:`agents.train_shared`, 3 seeds) and with RLlib
   (``rllib``, :mod:`agents.train_rllib`, 3 seeds at 100k team steps, in the RLlib venv of
   ``make rllib``);
-- on ``hqp_env/TransportRandomPlant-v0``: residual PPO (5 seeds).
+- on ``hqp_env/TransportRandomPlant-v0``: residual and gain-residual PPO (5 seeds each).
 
 **train** runs the method's trainer (:data:`METHODS`) for every (task, method, seed) whose
 ``results/rl/<task>/<method>/seed<k>/model.zip`` (an RLlib run: ``checkpoint/``) is
@@ -77,12 +78,13 @@ ARTIFACTS = ("model.zip", "vecnormalize.pkl", "config.json", "evaluations.npz")
 STUDY: dict[str, dict[str, int]] = {
     "hqp_env/TransportMiscalibrated-v0": {
         "residual": 5,
+        "gain_residual": 5,
         "safe_residual": 3,
         "direct": 3,
         "shared": 3,
         "rllib": 3,
     },
-    "hqp_env/TransportRandomPlant-v0": {"residual": 5},
+    "hqp_env/TransportRandomPlant-v0": {"residual": 5, "gain_residual": 5},
 }
 """Task → method → number of training seeds (0, 1, ...)."""
 
@@ -107,12 +109,13 @@ class Method:
 
 METHODS = {
     "residual": Method("agents.train_ppo", "residual"),
+    "gain_residual": Method("agents.train_ppo", "gain_residual"),
     "safe_residual": Method("agents.train_ppo", "safe_residual"),
     "direct": Method("agents.train_ppo", "direct"),
     "shared": Method("agents.train_shared", "residual"),
     "rllib": Method("agents.train_rllib", "residual", rllib=True, timesteps=100_000),
 }
-"""The methods: the centralised policies in their three action modes, and one residual
+"""The methods: the centralised policies in their four action modes, and one residual
 policy shared by every robot, with SB3 and with RLlib (at 100k team steps: RLlib samples
 several times slower here)."""
 RLLIB_PYTHON = Path(".venv-rllib/bin/python")
@@ -122,6 +125,8 @@ RLLIB_CHECKPOINT = "checkpoint"
 TRAINING_ORDER = (
     ("hqp_env/TransportMiscalibrated-v0", "residual"),
     ("hqp_env/TransportRandomPlant-v0", "residual"),
+    ("hqp_env/TransportMiscalibrated-v0", "gain_residual"),
+    ("hqp_env/TransportRandomPlant-v0", "gain_residual"),
     ("hqp_env/TransportMiscalibrated-v0", "safe_residual"),
     ("hqp_env/TransportMiscalibrated-v0", "direct"),
     ("hqp_env/TransportMiscalibrated-v0", "shared"),

@@ -24,6 +24,7 @@ __all__ = ["aggregate", "write_report"]
 _REPS = 20_000
 _METHOD_NAMES = {
     "residual": "residual PPO",
+    "gain_residual": "gain-residual PPO",
     "safe_residual": "safe-residual PPO",
     "direct": "plain PPO (direct)",
     "shared": "shared-policy PPO (SB3)",

@@ -7,7 +7,7 @@ import pytest
 
 from hqp_env import transport_v0
 from hqp_env.envs import TransportEnv
-from hqp_env.envs.actions import largest_speeds
+from hqp_env.envs.actions import ActionMap, largest_speeds
 from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
 from hqp_env.simulation import TransportSimulation
 
@@ -26,7 +26,7 @@ def sent_commands(env):
     return unicycle_from_wheel_speeds(wheels, params.wheel_radius, params.track_width)
 
 
-@pytest.mark.parametrize("mode", ["residual", "safe_residual"])
+@pytest.mark.parametrize("mode", ["residual", "gain_residual", "safe_residual"])
 @pytest.mark.parametrize(
     ("scenario", "start", "steps"),
     [("sim2", "mission", 300), ("experiment", "carrying", 200)],
@@ -132,6 +132,34 @@ def test_direct_mode_sends_the_scaled_action_and_residual_adds_it():
         scale = fraction * largest_speeds(env.core.simulation.params)
         expected = action.reshape(4, 2) * scale + (0.0 if mode == "direct" else hqp)
         np.testing.assert_allclose(sent_commands(env), expected, atol=1e-12)
+
+
+def test_gain_residual_scales_the_hqp_command_robot_by_robot():
+    env = TransportEnv("sim1", action_mode="gain_residual", start="carrying")
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.core.action_scale, [0.25, 0.25])
+    for action in (np.tile([0.5, -0.25], 4), np.array([1.0, 1.0, -1.0, -1.0, 0.4, 0, 0, 0.8])):
+        hqp = env.core.output.commands
+        env.step(action)
+        gains = 1.0 + 0.25 * action.reshape(4, 2)
+        np.testing.assert_allclose(sent_commands(env), hqp * gains, atol=1e-12)
+
+
+def test_gain_residual_vanishes_where_the_hqp_command_does():
+    env = TransportEnv("sim1", action_mode="gain_residual", start="carrying")
+    env.reset(seed=0)
+    zero = dataclasses.replace(env.core.output, commands=np.zeros((4, 2)))
+    gains = ActionMap("gain_residual", env.core.action_scale)
+    sent = gains.commands(np.ones((4, 2)), zero, env.core.simulation.controller)
+    np.testing.assert_array_equal(sent.commands, np.zeros((4, 2)))
+
+
+def test_gain_residual_takes_gains_of_at_most_one():
+    env = TransportEnv("sim1", action_mode="gain_residual", action_scale=(1.0, 0.1))
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.core.action_scale, [1.0, 0.1])
+    with pytest.raises(ValueError, match="action_scale\\[0\\] is a gain in gain_residual mode"):
+        TransportEnv("sim1", action_mode="gain_residual", action_scale=(1.5, 0.1))
 
 
 def test_actions_are_clipped_to_the_unit_box():

@@ -17,7 +17,7 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore", DeprecationWarning)
     from pettingzoo.test import api_test, parallel_api_test
 
-MODES = ("residual", "direct", "safe_residual")
+MODES = ("residual", "gain_residual", "direct", "safe_residual")
 
 
 @pytest.mark.parametrize("mode", MODES)

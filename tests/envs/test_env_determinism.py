@@ -11,7 +11,7 @@ from hqp_env import transport_v0
 from hqp_env.envs import ENV_IDS, TransportEnv
 from hqp_env.simulation import TransportSimulation
 
-MODES = ("residual", "direct", "safe_residual")
+MODES = ("residual", "gain_residual", "direct", "safe_residual")
 
 
 @pytest.mark.parametrize("mode", MODES)
