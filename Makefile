@@ -24,7 +24,7 @@ demo: $(VENV)/.core
 # an index out of an array's bounds raises there instead of writing past it.
 KERNEL_TESTS := tests/world tests/test_controller.py tests/test_hqp_known.py \
 	tests/test_hqp_properties.py tests/test_hqp_descent.py tests/envs/test_env_fuzz.py \
-	tests/envs/test_env_observation.py
+	tests/envs/test_env_observation.py tests/test_kinematics.py tests/test_control_table.py
 
 test: $(VENV)/.dev
 	$(PY) -m ruff check .
@@ -53,7 +53,7 @@ test-rllib: $(RLLIB_VENV)/.rllib
 	OPENBLAS_NUM_THREADS=1 $(RLLIB_PY) -m pytest -q $(RLLIB_TESTS)
 
 bench: $(VENV)/.core
-	for script in control_step world_step mission env_step; do \
+	for script in control_step world_step mission env_step construction; do \
 		OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/$$script.py || exit 1; done
 
 # The RL study behind the README's tables: trains every seed not yet in results/rl/ (two

@@ -1,7 +1,7 @@
 """Baselines for the paper's comparison and the evaluation that reproduces the paper.
 
-Controllers with :class:`~hqp_env.controller.TransportController`'s interface (``step``,
-``reset``), so that :func:`hqp_env.mission.run_mission` runs any of them:
+Controllers of the team (:class:`~hqp_env.control.team.TeamController`: ``step``, ``reset``,
+the tasks and the stage machine), so that :func:`hqp_env.sim.mission.run_mission` runs any of them:
 
 - ``hqp``: the paper's hierarchical QP, :class:`hqp_env.TransportController` itself;
 - ``leader_follower``: separation-bearing leader-follower of the paper's reference [11]

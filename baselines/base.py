@@ -1,10 +1,11 @@
 """What every baseline shares with the HQP controller: the tasks and the S1/S2 switch.
 
-A baseline is a :class:`~hqp_env.controller.TransportController` whose control law is
-replaced: it keeps the controller's formation and navigation tasks, its offset-point
-kinematics, its wheel limits and its stage machine (S1 until ||d - d*|| < ``carry_threshold``,
-back to S1 above ``reform_threshold``, :class:`~hqp_env.params.ControllerParams`), so that the
-mission runner mounts the payload at the same switch whatever the controller.
+A baseline is a :class:`~hqp_env.control.team.TeamController`, as the HQP controller is: it
+holds the team's formation and navigation tasks, offset-point kinematics and wheel limits
+(:class:`~hqp_env.control.team.TeamTasks`) and its stage machine (S1 until
+||d - d*|| < ``carry_threshold``, back to S1 above ``reform_threshold``,
+:class:`~hqp_env.control.stages.StageMachine`), so that the mission runner mounts the payload
+at the same switch whatever the controller. Only the control law is its own.
 """
 
 from __future__ import annotations
@@ -14,16 +15,17 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, TeamState, TransportController
-from hqp_env.tasks import Proximity
+from hqp_env.common.proximity import Proximity
+from hqp_env.control.controller import ControlOutput
+from hqp_env.control.team import TeamController, TeamState
 
 __all__ = ["BaselineController", "TeamState"]
 
 
-class BaselineController(TransportController, abc.ABC):
+class BaselineController(TeamController):
     """A transport controller with its own control law and the HQP's tasks and stages.
 
-    Takes :class:`~hqp_env.controller.TransportController`'s arguments. Subclasses implement
+    Takes :class:`~hqp_env.control.team.TeamController`'s arguments. Subclasses implement
     :meth:`command`; :meth:`step` checks the state, evaluates the tasks and switches the stage
     first, exactly as the HQP controller does.
     """
@@ -49,21 +51,12 @@ class BaselineController(TransportController, abc.ABC):
         Raises:
             ValueError: for poses or goal of the wrong shape or with non-finite values.
         """
-        return self.command(self.observe(poses, goal), individual, team)
+        state = self.tasks.observe(poses, goal)
+        self.stages.update(state.error_norm)
+        return self.command(state, individual, team)
 
     @abc.abstractmethod
     def command(
         self, state: TeamState, individual: Proximity | None, team: Proximity | None
     ) -> ControlOutput:
         """The baseline's output in the current stage (``self.stage``), for ``state``."""
-
-    def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
-        """Not available: a baseline has no priority stack to follow a reference in.
-
-        Raises:
-            TypeError: always; use :class:`~hqp_env.controller.TransportController`.
-        """
-        raise TypeError(
-            f"{type(self).__name__} has no priority stack to track a reference in; use "
-            "hqp_env.TransportController (the 'hqp' controller) for track()"
-        )

@@ -22,8 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 import pymunk
 
-from hqp_env.mission import MissionLog
 from hqp_env.scenarios.geometry import footprint
+from hqp_env.sim.mission import MissionLog
 from hqp_env.world.obstacles import Box, Obstacle, build_shapes
 from hqp_env.world.robots import RobotSpec
 

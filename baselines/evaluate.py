@@ -30,7 +30,7 @@ shuts it down after. Not both at once. For the same seeds the files are those of
 run, except each run's wall-clock ``median_control_step_us`` (:mod:`baselines.parallel`).
 
 ``--video PATH`` also writes an animation of the run, drawn by the project's renderer
-(:class:`~hqp_env.render.TransportRenderer`, headless): a looping GIF or WebP, chosen by
+(:class:`~hqp_env.rendering.render.TransportRenderer`, headless): a looping GIF or WebP, chosen by
 PATH's suffix (``.gif`` or ``.webp``; any other is refused before a run starts), 400 x 300
 pixels, 10 frames per simulated second played in real time, at most 300 frames (a longer
 mission plays faster; :mod:`baselines.video`). With a single run the animation is PATH; with

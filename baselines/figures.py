@@ -22,9 +22,9 @@ from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Polygon as PolygonPatch
 
 from baselines.clearance import plate_half_extents
-from hqp_env.mission import MissionLog
 from hqp_env.scenarios import Scenario
 from hqp_env.scenarios.geometry import footprint
+from hqp_env.sim.mission import MissionLog
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
 from hqp_env.world.robots import RobotSpec
 

@@ -3,7 +3,7 @@ r"""Separation-bearing leader-follower, after the paper's reference [11].
 The leader L navigates; each follower j keeps its separation and bearing to the leader only,
 measured in the leader's frame (the followers do not see each other). On the offset points,
 with ψ_L = θ_L - θ_0 the formation yaw the leader's heading stands for (θ_0 the heading of the
-desired shape, :class:`~hqp_env.tasks.NavigationTask`) and q_i the desired shape:
+desired shape, :class:`~hqp_env.control.tasks.NavigationTask`) and q_i the desired shape:
 
 .. math::
     p_j^* = p_L + R(ψ_L) (q_j - q_L), \qquad
@@ -28,10 +28,10 @@ import numpy as np
 
 from baselines.base import BaselineController, TeamState
 from baselines.saturation import saturate_wheels
-from hqp_env.controller import ControlOutput, Stage
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.control.controller import ControlOutput, Stage
+from hqp_env.control.tasks import Proximity
 from hqp_env.scenarios.geometry import placed_shape
-from hqp_env.tasks import Proximity
 
 __all__ = ["LeaderFollowerController"]
 

@@ -1,4 +1,4 @@
-r"""The numbers of one run, computed from its :class:`~hqp_env.mission.MissionLog`.
+r"""The numbers of one run, computed from its :class:`~hqp_env.sim.mission.MissionLog`.
 
 With e_k(t) = d_k - d*_k the true inter-distance errors of the log's edges and S2 the periods
 spent carrying (``stages == 2``):
@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 
 from baselines.clearance import min_clearance
-from hqp_env.mission import MissionLog
 from hqp_env.scenarios import Scenario
+from hqp_env.sim.mission import MissionLog
 
 __all__ = ["METRIC_NAMES", "SETTLING_TIME", "mission_metrics"]
 

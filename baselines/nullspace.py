@@ -18,8 +18,8 @@ import numpy as np
 
 from baselines.base import BaselineController, TeamState
 from baselines.saturation import saturate_wheels
-from hqp_env.controller import ControlOutput, Stage
-from hqp_env.tasks import Proximity
+from hqp_env.control.controller import ControlOutput, Stage
+from hqp_env.control.tasks import Proximity
 
 __all__ = ["NullSpaceController"]
 
@@ -30,7 +30,7 @@ PINV_RCOND = 1e-10
 class NullSpaceController(BaselineController):
     """Formation first, navigation in its null space, then wheel saturation.
 
-    Takes :class:`~hqp_env.controller.TransportController`'s arguments; obstacle readings are
+    Takes :class:`~hqp_env.control.team.TeamController`'s arguments; obstacle readings are
     ignored (equality tasks only).
     """
 
@@ -39,11 +39,11 @@ class NullSpaceController(BaselineController):
     ) -> ControlOutput:
         """The projected command, saturated at the wheels (see the module docstring)."""
         p = self.params
-        A1, b1 = self.formation_level(state, None)[:2]
+        A1, b1 = self.tasks.formation_level(state)[:2]
         A1_pinv = np.linalg.pinv(A1, rcond=PINV_RCOND)
         u = A1_pinv @ b1
         if self.stage is Stage.CARRYING:
-            navigation = self.navigation_level(state, None)
+            navigation = self.tasks.navigation_level(state)
             projector = np.eye(u.shape[0]) - A1_pinv @ A1
             A2 = navigation.A
             u = u + np.linalg.pinv(A2 @ projector, rcond=PINV_RCOND) @ (navigation.b - A2 @ u)

@@ -7,12 +7,13 @@ from collections.abc import Callable
 from baselines.leader_follower import LeaderFollowerController
 from baselines.nullspace import NullSpaceController
 from baselines.weighted_qp import WeightedQPController
-from hqp_env.controller import TransportController
+from hqp_env.control.controller import TransportController
+from hqp_env.control.team import TeamController
 from hqp_env.scenarios import Scenario
 
 __all__ = ["CONTROLLER_NAMES", "make_controller"]
 
-_CLASSES: dict[str, Callable[..., TransportController]] = {
+_CLASSES: dict[str, Callable[..., TeamController]] = {
     "hqp": TransportController,
     "leader_follower": LeaderFollowerController,
     "weighted_qp": WeightedQPController,
@@ -23,7 +24,7 @@ CONTROLLER_NAMES = tuple(_CLASSES)
 """Names accepted by :func:`make_controller`: the paper's HQP first, then the baselines."""
 
 
-def make_controller(name: str, scenario: Scenario) -> TransportController:
+def make_controller(name: str, scenario: Scenario) -> TeamController:
     """The controller ``name`` for the scenario's shape, heading weights and parameters.
 
     Raises:

@@ -3,7 +3,7 @@
 :func:`execute` runs the mission with the controller wrapped in a
 :class:`~baselines.timing.TimedController` and computes its metrics; :func:`write_run` writes
 ``metrics.json`` and the figures to the run's folder. ``execute(spec, on_period=callback)``
-hands ``callback`` to :func:`~hqp_env.mission.run_mission`, which calls it with the simulation
+hands ``callback`` to :func:`~hqp_env.sim.mission.run_mission`, which calls it with the simulation
 after every period (how ``--video`` draws a run, :mod:`baselines.video`).
 """
 
@@ -20,10 +20,10 @@ from baselines.figures import save_figures
 from baselines.metrics import mission_metrics
 from baselines.registry import make_controller
 from baselines.timing import TimedController
-from hqp_env.mission import MissionLog, run_mission
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.mission import MissionLog, run_mission
+from hqp_env.sim.simulation import TransportSimulation
 
 __all__ = [
     "GOAL_HEADING_TOLERANCE",
@@ -84,7 +84,7 @@ def execute(
         spec: what to run.
         dt: control period [s].
         on_period: called with the simulation after every period
-            (:func:`~hqp_env.mission.run_mission`); ``None`` by default.
+            (:func:`~hqp_env.sim.mission.run_mission`); ``None`` by default.
 
     Raises:
         ValueError: for an unknown controller name, or with ``planner`` on when a leg has no

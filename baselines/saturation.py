@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hqp_env.kinematics import wheel_speeds
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import wheel_speeds
 
 __all__ = ["saturate_wheels"]
 

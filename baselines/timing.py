@@ -7,8 +7,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, Stage, TransportController
-from hqp_env.tasks import Proximity
+from hqp_env.common.proximity import Proximity
+from hqp_env.control.controller import ControlOutput
+from hqp_env.control.stages import Stage
+from hqp_env.control.team import TeamController
 
 __all__ = ["TimedController"]
 
@@ -26,7 +28,7 @@ class TimedController:
         durations_ns: wall-clock duration of every ``step`` call so far [ns].
     """
 
-    def __init__(self, controller: TransportController) -> None:
+    def __init__(self, controller: TeamController) -> None:
         self.controller = controller
         self.durations_ns: list[int] = []
 

@@ -1,10 +1,10 @@
 """Animations of evaluation runs (``python -m baselines.evaluate --video PATH``).
 
 A :class:`VideoRecorder` is the mission runner's per-period callback
-(:func:`~hqp_env.mission.run_mission`'s ``on_period``): it draws the simulation with the
-project's renderer (:class:`~hqp_env.render.TransportRenderer`) after every period, so that the
-trails build up, keeps a frame every ``1 / fps`` s of simulated time and, at :meth:`save`,
-writes them with imageio as a looping GIF or WebP, chosen by the file's suffix
+(:func:`~hqp_env.sim.mission.run_mission`'s ``on_period``): it draws the simulation with the
+project's renderer (:class:`~hqp_env.rendering.render.TransportRenderer`) after every period,
+so that the trails build up, keeps a frame every ``1 / fps`` s of simulated time and, at
+:meth:`save`, writes them with imageio as a looping GIF or WebP, chosen by the file's suffix
 (:data:`VIDEO_SUFFIXES`). The file stays small: 400 x 300 pixels, 10 frames per simulated
 second played in real time, and at most ``max_frames`` frames (300, 30 s of playback). A
 longer mission is sampled more sparsely and plays faster than real time: whenever one more
@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 __all__ = [
     "DEFAULT_FPS",
@@ -129,7 +129,7 @@ class VideoRecorder:
         if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 2:
             raise ValueError(f"max_frames must be an integer >= 2, got {max_frames!r}")
         _headless()
-        from hqp_env.render import TransportRenderer  # pygame starts only for a video
+        from hqp_env.rendering.render import TransportRenderer  # pygame starts only for a video
 
         self._renderer = TransportRenderer(scenario, *size)
         self._stride = max(1, round(1.0 / (fps * dt)))

@@ -15,7 +15,6 @@ w_n / w_f instead of never. In S1 there is no navigation, and the QP is the HQP'
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from typing import Literal
@@ -23,10 +22,10 @@ from typing import Literal
 import numpy as np
 
 from baselines.base import BaselineController, TeamState
-from hqp_env.controller import ControlOutput, Stage
-from hqp_env.hqp import Level
-from hqp_env.params import ControllerParams
-from hqp_env.tasks import Proximity
+from hqp_env.common.params import ControllerParams
+from hqp_env.control.controller import ControlOutput, Stage
+from hqp_env.control.tasks import Proximity
+from hqp_env.hqp import HQPSolver, Level
 from hqp_env.world.specs import check_positive
 
 __all__ = ["WeightedQPController"]
@@ -39,7 +38,7 @@ class WeightedQPController(BaselineController):
         shape: desired offset-point positions q_i in the formation frame [m], shape (n, 2).
         heading_weights: a_i of the heading point, shape (n,).
         params: geometry, limits, gains, safety distances and switching thresholds.
-        edges: formation edge set (see :class:`~hqp_env.controller.TransportController`).
+        edges: formation edge set (see :class:`~hqp_env.control.team.TeamTasks`).
         stage: the starting stage.
         formation_weight: w_f, > 0. *Ours*: 10.
         navigation_weight: w_n, > 0. *Ours*: 1.
@@ -62,15 +61,17 @@ class WeightedQPController(BaselineController):
         self.formation_weight = check_positive(formation_weight, "formation_weight")
         self.navigation_weight = check_positive(navigation_weight, "navigation_weight")
         super().__init__(shape, heading_weights, params, edges, stage)
+        self.solver = HQPSolver()
 
     def command(
         self, state: TeamState, individual: Proximity | None, team: Proximity | None
     ) -> ControlOutput:
         """The weighted QP's optimum (the zero command and ``fallback`` if it fails)."""
-        level = self.formation_level(state, individual)
-        if self.stage is Stage.CARRYING:
-            A, b = level.A, level.b
-            navigation = self.navigation_level(state, team)
+        if self.stage is Stage.FORMING:
+            level = self.tasks.formation_level(state, individual)
+        else:
+            A, b, _, _ = self.tasks.formation_level(state)
+            navigation = self.tasks.navigation_level(state, team)
             root_f, root_n = math.sqrt(self.formation_weight), math.sqrt(self.navigation_weight)
             level = Level(
                 np.vstack((root_f * A, root_n * navigation.A)),
@@ -78,4 +79,8 @@ class WeightedQPController(BaselineController):
                 navigation.C,
                 navigation.d,
             )
-        return dataclasses.replace(self._solved((level,), state.error_norm), levels=())
+        result = self.solver.solve((level,), *self.wheel_limits, check=False)
+        if not result.success:
+            return ControlOutput(np.zeros((self.n, 2)), self.stage, state.error_norm, result, True)
+        commands = result.x.reshape(self.n, 2).copy()
+        return ControlOutput(commands, self.stage, state.error_norm, result, False)

@@ -11,8 +11,8 @@ saturate, the navigation level needs piqp; once they do not, the step is solved 
 form. Prints, per configuration, median times of all steps, of closed-form steps and of steps
 that called piqp, the piqp time inside the latter (wall time of piqp's setup, update and
 solve calls) and their ratio, and the time of the HQP solve inside both kinds of steps
-(``HQPSolver._solve_stacked``, the controller's entry to the solver, timed by a wrapper that
-adds about 0.1 us).
+(``HQPSolver.solve``, the controller's entry to the solver, timed by a wrapper that adds
+about 0.1 us).
 
 Run: ``python benchmarks/control_step.py`` (or ``make bench``). Targets on the reference
 machine: n = 4 step <= 80 us; a step <= 1.5x its own piqp time; n = 32 with the minimal edge
@@ -31,7 +31,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hqp_env import Stage, TransportController  # noqa: E402
-from hqp_env.kinematic_sim import KinematicSimulator  # noqa: E402
+from hqp_env.sim.kinematic_sim import KinematicSimulator  # noqa: E402
 
 STEPS = 400
 
@@ -57,7 +57,7 @@ def measure(n: int, edges: str) -> dict[str, float]:
     backend = controller.solver.backend
     closed, with_piqp, piqp_inside = [], [], []
     solve_times: list[float] = []
-    solve = controller.solver._solve_stacked
+    solve = controller.solver.solve
 
     def timed_solve(*args, **kwargs):
         start = time.perf_counter()
@@ -65,7 +65,7 @@ def measure(n: int, edges: str) -> dict[str, float]:
         solve_times.append(time.perf_counter() - start)
         return result
 
-    controller.solver._solve_stacked = timed_solve
+    controller.solver.solve = timed_solve
     solver_closed, solver_qp = [], []
     for _ in range(STEPS):
         individual, team = simulator.sense(l, sensor_range=2.0 * reach)

@@ -12,8 +12,8 @@ mean time per step split into:
   step): the controller's readings from the poses it sees, and with localisation noise
   (``experiment``) the observation's from the true poses; without noise (``sim2``) the
   observation reuses the controller's readings, one call a step;
-- simulation: the rest of :meth:`~hqp_env.simulation.TransportSimulation.control` and
-  :meth:`~hqp_env.simulation.TransportSimulation.advance` (noise, true errors, targets);
+- simulation: the rest of :meth:`~hqp_env.sim.simulation.TransportSimulation.control` and
+  :meth:`~hqp_env.sim.simulation.TransportSimulation.advance` (noise, true errors, targets);
 - env layer: the rest, what :mod:`hqp_env.envs` adds (action, reward, termination,
   observation without its sensing, Gymnasium's wrappers).
 

@@ -31,9 +31,9 @@ from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from hqp_env.mission import run_mission  # noqa: E402
 from hqp_env.scenarios import Scenario, builtin_scenario  # noqa: E402
-from hqp_env.simulation import TransportSimulation  # noqa: E402
+from hqp_env.sim.mission import run_mission  # noqa: E402
+from hqp_env.sim.simulation import TransportSimulation  # noqa: E402
 
 REPEATS = 7
 

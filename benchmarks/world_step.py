@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
 from hqp_env.world import Box, Circle, World
 
 SPACING = 2.0  # [m] between neighbouring offset points

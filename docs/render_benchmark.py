@@ -19,9 +19,9 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import numpy as np
 
-from hqp_env.render import TransportRenderer
+from hqp_env.rendering.render import TransportRenderer
 from hqp_env.scenarios import builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,7 +1,7 @@
 """Save the README's rendering frame: the paper's Simulation II under the HQP controller.
 
 Runs the built-in ``sim2`` scenario (six robots, a pentagon, three obstacles) through
-:class:`~hqp_env.simulation.TransportSimulation` with the HQP controller, draws every period
+:class:`~hqp_env.sim.simulation.TransportSimulation` with the HQP controller, draws every period
 (so the trails build up) and saves the frame at ``--time`` as a PNG.
 
 Usage::
@@ -20,9 +20,9 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import pygame
 
-from hqp_env.render import TransportRenderer
+from hqp_env.rendering.render import TransportRenderer
 from hqp_env.scenarios import builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 DEFAULT_OUTPUT = Path(__file__).resolve().parent / "images" / "transport_frame.png"
 

@@ -286,7 +286,7 @@ def test_env_kwargs_are_yaml_values():
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
-        (["--action-mode", "hover"], "action mode must be one of residual, direct"),
+        (["--action-mode", "hover"], "action mode must be one of residual, gain_residual, direct"),
         (["--timesteps", "-5"], "timesteps must be an integer >= 1, got -5"),
         (["--env-kwarg", "time_limit"], "--env-kwarg takes key=value"),
         (["--env-kwarg", "time_limit=[1,"], "is not a YAML value"),

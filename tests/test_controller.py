@@ -5,11 +5,12 @@ import piqp
 import pytest
 
 from hqp_env import ControllerParams, Stage, TransportController
+from hqp_env.common.unicycle import offset_points, wheel_speeds
+from hqp_env.control.tasks import Proximity, wrap_angle
+from hqp_env.control.team import TeamTasks
 from hqp_env.hqp import HQPSolver
 from hqp_env.hqp.piqp_backend import QPSolveError
-from hqp_env.kinematic_sim import KinematicSimulator, run_kinematic
-from hqp_env.kinematics import offset_points, wheel_speeds
-from hqp_env.tasks import Proximity, wrap_angle
+from hqp_env.sim.kinematic_sim import KinematicSimulator, run_kinematic
 
 SQUARE = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]])  # the 2 m square
 FRONT = [0.5, 0.5, 0.0, 0.0]
@@ -327,19 +328,22 @@ def test_the_steps_result_is_the_public_solve_of_its_stack(stage, sensed):
 
 
 @pytest.mark.parametrize("stage", [Stage.FORMING, Stage.CARRYING])
-def test_the_steps_levels_are_those_of_observe_and_the_level_methods(stage):
+def test_the_steps_levels_are_those_of_the_tasks_level_methods(stage):
     controller = TransportController(SQUARE, FRONT, stage=stage)
-    twin = TransportController(SQUARE, FRONT, stage=stage)
+    tasks = TeamTasks(SQUARE, FRONT)
     poses = perturbed_start(seed=5, spread=0.02 if stage is Stage.CARRYING else 0.3)
     simulator = KinematicSimulator(poses, [[0.0, 2.2]], [0.5], dt=0.02)
     individual, team = simulator.sense(controller.params.offset_length, sensor_range=5.0)
+    assert len(individual) and len(team)
     goal = [3.0, -1.0, -2.0]
     output = controller.step(poses, goal, individual, team)
-    state = twin.observe(poses, goal)
-    assert twin.stage is output.stage and state.error_norm == output.formation_error
-    levels = [twin.formation_level(state, individual)]
-    if stage is Stage.CARRYING:
-        levels.append(twin.navigation_level(state, team))
+    state = tasks.observe(poses, goal)
+    assert controller.stage is output.stage is stage
+    assert state.error_norm == output.formation_error
+    if stage is Stage.FORMING:
+        levels = [tasks.formation_level(state, individual)]
+    else:
+        levels = [tasks.formation_level(state), tasks.navigation_level(state, team)]
     for got, want in zip(output.levels, levels, strict=True):
         for a, b in zip(got, want, strict=True):
             assert (a is None and b is None) or np.array_equal(a, b)

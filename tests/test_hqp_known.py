@@ -4,10 +4,10 @@ import numpy as np
 import piqp
 import pytest
 
+from hqp_env.common.unicycle import unicycle_from_wheel_speeds, wheel_speeds
+from hqp_env.control.tasks import wheel_limit_constraints
 from hqp_env.hqp import HQPSolver, HQPStatus, Level, solve_hqp
 from hqp_env.hqp.piqp_backend import QPSolveError
-from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
-from hqp_env.tasks import wheel_limit_constraints
 
 TOL = 1e-6
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hqp_env.kinematic_sim import KinematicSimulator, disc_proximity
+from hqp_env.sim.kinematic_sim import KinematicSimulator, disc_proximity
 
 
 def test_exact_integration_matches_a_fine_euler_integration():

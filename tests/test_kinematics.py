@@ -3,15 +3,13 @@
 import numpy as np
 import pytest
 
-from hqp_env.kinematics import (
+from hqp_env.common.unicycle import offset_points, unicycle_from_wheel_speeds, wheel_speeds
+from hqp_env.control.kinematics import (
     OffsetKinematics,
     offset_jacobian_blocks,
-    offset_points,
     stacked_offset_jacobian,
-    unicycle_from_wheel_speeds,
-    wheel_speeds,
 )
-from hqp_env.tasks import wheel_limit_constraints
+from hqp_env.control.tasks import wheel_limit_constraints
 
 
 @pytest.mark.parametrize("n", [1, 2, 5, 8])
@@ -39,7 +37,7 @@ def test_offset_point_velocity_is_b_theta_u(n):
     np.testing.assert_allclose(jx @ commands.ravel(), numeric.ravel(), atol=1e-8)
     fast_points, fast_jx = OffsetKinematics(n, l).evaluate(poses)
     np.testing.assert_allclose(fast_jx @ commands.ravel(), numeric.ravel(), atol=1e-8)
-    np.testing.assert_allclose(fast_points, offset_points(poses, l), atol=1e-15)
+    np.testing.assert_array_equal(fast_points, offset_points(poses, l))  # the same arithmetic
 
 
 def test_stacked_jacobian_is_block_diagonal_with_determinant_l_per_robot():

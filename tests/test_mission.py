@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from hqp_env.mission import run_mission
 from hqp_env.scenarios import builtin_scenario, random_scenario
+from hqp_env.sim.mission import run_mission
 
 
 @pytest.mark.parametrize("name", ["sim1", "sim2", "experiment"])

@@ -7,13 +7,13 @@ import numpy as np
 import pymunk
 import pytest
 
-from hqp_env.kinematics import offset_points
-from hqp_env.mission import run_mission
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.planning import plan_waypoints, team_clearance
 from hqp_env.planning.geometry import convex_parts, segment_clearance
 from hqp_env.scenarios import BUILTIN_NAMES, builtin_scenario, random_scenario
 from hqp_env.scenarios.geometry import ObstacleMap, passing_clearance
-from hqp_env.tasks import NavigationTask
+from hqp_env.sim.mission import run_mission
 from hqp_env.world.obstacles import Box, Circle, Compound, Polygon, build_shapes
 
 SAMPLE_SPACING = 0.02  # [m] between the points checked along a path segment

@@ -6,7 +6,6 @@ import numpy as np
 import pygame
 import pytest
 
-from hqp_env.render import MIN_HEIGHT, MIN_WIDTH, TransportRenderer
 from hqp_env.rendering.palette import (
     ERROR_SCALE,
     FLOOR,
@@ -16,9 +15,10 @@ from hqp_env.rendering.palette import (
     error_colors,
     robot_color,
 )
+from hqp_env.rendering.render import MIN_HEIGHT, MIN_WIDTH, TransportRenderer
 from hqp_env.rendering.viewport import scenario_bounds
 from hqp_env.scenarios import Scenario, builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 from hqp_env.world import Box, Circle, Compound, Polygon, RobotSpec
 
 

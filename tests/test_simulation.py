@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from hqp_env.controller import Stage
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.controller import Stage
 from hqp_env.scenarios import builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 # The 2 m square of sim1 (payload mounted, start formation pose (0, 0, 0)), two goals.
 GOALS = [[3.0, 0.0, 0.3], [3.0, 2.5, -0.2]]

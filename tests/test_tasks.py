@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from hqp_env.kinematic_sim import disc_proximity
-from hqp_env.tasks import (
+from hqp_env.control.tasks import (
     FormationTask,
     NavigationTask,
     Proximity,
@@ -14,6 +13,7 @@ from hqp_env.tasks import (
     team_avoidance,
     wrap_angle,
 )
+from hqp_env.sim.kinematic_sim import disc_proximity
 
 EPS = 1e-6
 SIZES = range(2, 9)

@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from hqp_env import ControllerParams, TransportController
-from hqp_env.kinematic_sim import KinematicSimulator
-from hqp_env.tasks import (
+from hqp_env.control.tasks import (
     FormationTask,
     NavigationTask,
     Proximity,
     individual_avoidance,
     team_avoidance,
 )
+from hqp_env.sim.kinematic_sim import KinematicSimulator
 
 SQUARE = [[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]]
 FRONT = [0.5, 0.5, 0.0, 0.0]

@@ -7,7 +7,7 @@
   (``hqp_env.transport_v0.parallel_env()``; ``transport_v0.env()`` is its AEC form).
 
 Both are thin adapters over :class:`~hqp_env.envs.core.TransportCore`, which runs one
-:class:`~hqp_env.simulation.TransportSimulation` per episode; what they share (keywords,
+:class:`~hqp_env.sim.simulation.TransportSimulation` per episode; what they share (keywords,
 core, renderer) is :class:`~hqp_env.envs.adapter.CoreAdapter`. The environment classes are
 imported on first use, so that registering the ids on ``import hqp_env`` stays cheap.
 """

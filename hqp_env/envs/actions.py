@@ -43,8 +43,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, TransportController
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.control.controller import ControlOutput, TransportController
 
 __all__ = [
     "DEFAULT_GAIN",

@@ -19,10 +19,10 @@ from typing import Any, Literal
 import numpy as np
 import pymunk
 
+from hqp_env.common.params import ControllerParams
 from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.plant_draws import checked_ranges
 from hqp_env.envs.reward import RewardWeights
-from hqp_env.params import ControllerParams
 from hqp_env.world import RobotSpec, World
 from hqp_env.world.specs import check_count, check_positive
 
@@ -234,7 +234,7 @@ class PlantOptions:
         traction_scale: fraction of the nominal traction, > 0.
         position_noise: standard deviation of the localisation error in x and y [m], >= 0.
         heading_noise: standard deviation of the heading error [rad], >= 0.
-        controller: :class:`~hqp_env.params.ControllerParams` overrides by field name (e.g.
+        controller: :class:`~hqp_env.common.params.ControllerParams` overrides by field name (e.g.
             ``{"carry_threshold": 0.1}``), merged over the scenario's own and validated by
             the :class:`~hqp_env.scenarios.Scenario`; they win over the noise rule.
         plant_ranges: a new plant at every reset: ``{field: [low, high]}`` for any of

@@ -1,13 +1,13 @@
 """One episode of cooperative transport, shared by the Gymnasium and PettingZoo adapters.
 
-:class:`TransportCore` owns the episode's :class:`~hqp_env.simulation.TransportSimulation`
+:class:`TransportCore` owns the episode's :class:`~hqp_env.sim.simulation.TransportSimulation`
 (the one simulation core) and adds what RL needs on top of it: actions through the action
 mode, the reward components, the safety cost, termination and truncation, and the features
 the observations are made of. Per step:
 
 1. the action is turned into commands with the controller's output at the current state
    (:mod:`hqp_env.envs.actions`);
-2. :meth:`~hqp_env.simulation.TransportSimulation.advance` applies them for one period;
+2. :meth:`~hqp_env.sim.simulation.TransportSimulation.advance` applies them for one period;
 3. the reward, cost and episode end are read from the period's record;
 4. the controller's output at the new state is computed (it is part of the observation),
    unless the last goal has been reached.
@@ -22,7 +22,7 @@ which the reward penalises.
 The localisation noise of an episode is drawn from a generator seeded from the
 environment's generator (``reset(seed)``), not from ``scenario.seed``: with noise on, the
 a = 0 episode equals ``TransportSimulation(scenario, rng=...)`` given that same generator,
-not :func:`~hqp_env.mission.run_mission` (which seeds from ``scenario.seed``).
+not :func:`~hqp_env.sim.mission.run_mission` (which seeds from ``scenario.seed``).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, Stage
+from hqp_env.control.controller import ControlOutput, Stage
 from hqp_env.envs.actions import DEFAULT_GAIN, RESIDUAL_FRACTION, ActionMap, largest_speeds
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
 from hqp_env.envs.history import HISTORY_FEATURES, PLANT_FEATURES, RobotHistory, plant_features
@@ -46,7 +46,7 @@ from hqp_env.envs.reward import (
 )
 from hqp_env.envs.scenario_source import ScenarioSource
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 __all__ = ["StepOutcome", "TransportCore"]
 

@@ -11,7 +11,7 @@ import math
 import numba
 import numpy as np
 
-from hqp_env.kernel_types import IN1, IN2, INDEX1, OUT1, OUT2
+from hqp_env.common.kernel_types import IN1, IN2, INDEX1, OUT1, OUT2
 
 __all__ = ["fill_values"]
 

@@ -40,13 +40,13 @@ import math
 
 import numpy as np
 
-from hqp_env.controller import ControlOutput, Stage
+from hqp_env.control.controller import ControlOutput, Stage
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.feature_values import fill_values
 from hqp_env.envs.reward import ERROR_SCALE, FORCE_SCALE
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import Target, TransportSimulation
-from hqp_env.tasks import NavigationTask
+from hqp_env.sim.simulation import Target, TransportSimulation
 
 __all__ = [
     "GOAL_SCALE",

@@ -1,6 +1,6 @@
-"""The environments' rendering: one :class:`~hqp_env.render.TransportRenderer` per scenario.
+"""The environments' rendering: a :class:`~hqp_env.rendering.render.TransportRenderer` per scenario.
 
-The drawing itself lives in :mod:`hqp_env.render` (pygame, imported on first use, so the
+The drawing itself lives in :mod:`hqp_env.rendering.render` (pygame, imported on first use, so the
 environments work without a display until something is rendered).
 """
 
@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 from hqp_env.world.specs import check_count
 
 __all__ = ["RENDER_FPS", "RENDER_MODES", "EnvRenderer", "instance_metadata"]
@@ -29,7 +29,7 @@ def instance_metadata(metadata: dict[str, Any], dt: float) -> dict[str, Any]:
 
 def _check_size(width: object, height: object) -> None:
     """Raise ValueError unless (width, height) is a frame size the renderer can draw."""
-    from hqp_env.render import MIN_HEIGHT, MIN_WIDTH
+    from hqp_env.rendering.render import MIN_HEIGHT, MIN_WIDTH
 
     for name, value, smallest in (
         ("render_width", width, MIN_WIDTH),
@@ -44,8 +44,8 @@ class EnvRenderer:
     Args:
         render_mode: ``"human"`` (a pygame window), ``"rgb_array"`` or ``None``.
         fps: frame rate of ``human`` rendering [1/s] (1 / dt shows real time).
-        width: frame width [px], an integer >= :data:`~hqp_env.render.MIN_WIDTH` (320).
-        height: frame height [px], an integer >= :data:`~hqp_env.render.MIN_HEIGHT` (240).
+        width: frame width [px], an integer >= :data:`~hqp_env.rendering.render.MIN_WIDTH` (320).
+        height: frame height [px], an integer >= :data:`~hqp_env.rendering.render.MIN_HEIGHT` (240).
 
     The frame size is checked here, with a render mode (without one it is unused, and
     pygame is not imported).
@@ -83,7 +83,7 @@ class EnvRenderer:
         if self.render_mode is None:
             return None
         if self._renderer is None:
-            from hqp_env.render import TransportRenderer
+            from hqp_env.rendering.render import TransportRenderer
 
             self._renderer = TransportRenderer(
                 simulation.scenario, width=self.width, height=self.height

@@ -23,15 +23,15 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.envs.config import PlantOptions
 from hqp_env.envs.plant_draws import draw_plant
-from hqp_env.kinematics import offset_points
-from hqp_env.params import ControllerParams
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import Noise, Scenario, random_scenario, resolve_scenario
 from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.scenarios.thresholds import raised_thresholds
-from hqp_env.tasks import NavigationTask
 from hqp_env.world import Disturbances
 
 __all__ = [
@@ -139,7 +139,7 @@ class EpisodeScenario(NamedTuple):
     Attributes:
         scenario: the prepared scenario.
         waypoints: per goal, the (k_i, 2) positions [m] to pass before it (for
-            :class:`~hqp_env.simulation.TransportSimulation`); ``None`` without the planner.
+            :class:`~hqp_env.sim.simulation.TransportSimulation`); ``None`` without the planner.
     """
 
     scenario: Scenario

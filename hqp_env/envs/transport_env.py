@@ -26,7 +26,7 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
 
     The robots of a scenario (:mod:`hqp_env.scenarios`) carry a plate pinned at their offset
     points through obstacles, in the pymunk world of :mod:`hqp_env.world`, stepped by
-    :class:`~hqp_env.simulation.TransportSimulation`. The paper's HQP controller
+    :class:`~hqp_env.sim.simulation.TransportSimulation`. The paper's HQP controller
     (:class:`~hqp_env.TransportController`) runs at every step: its command is observed, and
     depending on the action mode the agent adds a residual to it, replaces it, or adds a
     residual that the hierarchy keeps below the formation task. Centralised: one agent
@@ -161,7 +161,7 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
       thresholds to at least carry = 1.3 √(2m) σ and reform = 3 √(2m) σ (m = n(n-1)/2,
       σ = √(σ_p² + (l σ_θ)²); :mod:`hqp_env.envs.scenario_source`), so that the noise does
       not make the stage chatter.
-    - ``controller``: a mapping of :class:`~hqp_env.params.ControllerParams` overrides
+    - ``controller``: a mapping of :class:`~hqp_env.common.params.ControllerParams` overrides
       (e.g. ``{"carry_threshold": 0.1, "reform_threshold": 0.3}``), merged over the
       scenario's own and validated by it; explicit values win over the noise rule.
     - Observation keywords: ``history`` (0: past periods of action, command and achieved

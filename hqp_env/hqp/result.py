@@ -10,7 +10,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hqp_env.frozen import unchecked
 from hqp_env.hqp.problem import Level
 
 __all__ = ["ACTIVE_TOL", "HQPResult", "HQPStatus", "LevelReport", "SolveTrace"]
@@ -110,29 +109,6 @@ class HQPResult:
         if self.trace is None or self.trace.G is None:
             return _NO_ROWS
         return np.flatnonzero(self.trace.G @ self.x >= self.trace.h - ACTIVE_TOL)
-
-
-def solve_trace(
-    levels: tuple[Level, ...],
-    violations: tuple[np.ndarray, ...],
-    iterations: tuple[int, ...],
-    G: np.ndarray | None,
-    h: np.ndarray | None,
-) -> SolveTrace:
-    """``SolveTrace(levels, violations, iterations, G, h)``, without its generated __new__."""
-    return tuple.__new__(SolveTrace, (levels, violations, iterations, G, h))
-
-
-def solved_result(x: np.ndarray, minimum_norm_iterations: int, trace: SolveTrace) -> HQPResult:
-    """``HQPResult(x, SOLVED, minimum_norm_iterations, trace=trace)``, in a control period."""
-    return unchecked(
-        HQPResult,
-        x=x,
-        status=HQPStatus.SOLVED,
-        minimum_norm_iterations=minimum_norm_iterations,
-        message="",
-        trace=trace,
-    )
 
 
 #: A row within this of its bound is reported active.

@@ -38,7 +38,7 @@ import numpy as np
 from hqp_env.hqp import descent as kernel
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
-from hqp_env.hqp.result import HQPResult, HQPStatus, solve_trace, solved_result
+from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
 
 __all__ = ["HQPSolver", "solve_hqp"]
 
@@ -154,7 +154,7 @@ class HQPSolver:
 
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
-        self._descents: dict[tuple[int, ...], _Descent] = {}
+        self._descents: dict[tuple[int | None, ...], _Descent] = {}
 
     def solve(
         self,
@@ -185,13 +185,13 @@ class HQPSolver:
         C_parts, d_parts = ([], []) if G is None else ([G.ravel()], [h])
         for A, b, C, d in levels:
             if A is None:
-                key.append(-1)
+                key.append(None)
             else:
                 key.append(A.shape[0])
                 A_parts.append(A.ravel())
                 b_parts.append(b)
             if C is None:
-                key.append(-1)
+                key.append(None)
             else:
                 key.append(C.shape[0])
                 C_parts.append(C.ravel())
@@ -199,31 +199,15 @@ class HQPSolver:
         problem = A_parts + b_parts + C_parts + d_parts
         return self._solve_loaded(tuple(key), levels, problem, G, h)
 
-    def _solve_stacked(
-        self,
-        levels: tuple[Level, ...],
-        G: np.ndarray,
-        h: np.ndarray,
-        key: tuple[int, ...],
-        problem: list[np.ndarray],
-    ) -> HQPResult:
-        """``solve(levels, G, h, check=False)`` for a caller that has the stacking at hand.
-
-        For the controller, whose stack has one of a few shapes: ``key`` and ``problem`` are
-        what :meth:`solve` would build, (n_x, the rows of G, each level's rows of A and of C,
-        -1 for an absent pair) and the flattened A's, b's, C's (G first) and d's (h first).
-        """
-        return self._solve_loaded(key, levels, problem, G, h)
-
     def _solve_loaded(
         self,
-        key: tuple[int, ...],
+        key: tuple[int | None, ...],
         levels: tuple[Level, ...],
         problem: list[np.ndarray],
         G: np.ndarray | None,
         h: np.ndarray | None,
     ) -> HQPResult:
-        """Solve in the workspace of ``key`` = (n_x, hard rows, each level's A and C rows).
+        """Solve in the workspace of ``key`` = (n_x, hard rows, each level's A and C rows or None).
 
         The workspace is taken out of the cache while it is in use, so that a solve started
         meanwhile (from a backend, say) gets its own instead of overwriting it.
@@ -275,8 +259,8 @@ class HQPSolver:
             spent, minimum_norm = descent.no_iterations, 0
         else:
             spent, minimum_norm = tuple(iterations[:-1]), iterations[-1]
-        trace = solve_trace(levels, violations, spent, G, h)
-        return solved_result(descent.x, minimum_norm, trace)
+        trace = SolveTrace(levels, violations, spent, G, h)
+        return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm, trace=trace)
 
     def _solve_objective(self, descent: _Descent) -> int:
         """Minimise the current level's objective by piqp under its open and the kept rows.

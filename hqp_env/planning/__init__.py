@@ -6,7 +6,7 @@ corners of the shortest centroid path that keeps the team's passing clearance fr
 obstacle (a visibility graph over the obstacles inflated by that clearance); the simulation
 tracks them before the goal::
 
-    from hqp_env.mission import run_mission
+    from hqp_env.sim.mission import run_mission
     from hqp_env.planning import plan_waypoints
     from hqp_env.scenarios import builtin_scenario
 

@@ -1,12 +1,12 @@
 """Waypoints for a scenario: each leg's shortest path that keeps the team clear of obstacles.
 
 Leg 0 runs from the start formation's centroid (of the start offset points, as
-:meth:`~hqp_env.tasks.NavigationTask.formation_pose` computes it) to goal 0, leg i from goal
+:meth:`~hqp_env.control.tasks.NavigationTask.formation_pose` computes it) to goal 0, leg i from goal
 i - 1 to goal i. On each leg the centroid must keep the passing clearance
 (:func:`~hqp_env.scenarios.geometry.passing_clearance`) from every obstacle, whatever the
 formation's yaw, so that the robots and the payload plate pass. The path is the visibility
 graph's shortest path of :func:`~hqp_env.planning.visibility.shortest_path`; its corners are
-the waypoints that :class:`~hqp_env.simulation.TransportSimulation` tracks before each goal.
+the waypoints that :class:`~hqp_env.sim.simulation.TransportSimulation` tracks before each goal.
 """
 
 from __future__ import annotations
@@ -16,12 +16,12 @@ import math
 
 import numpy as np
 
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.planning.geometry import convex_parts
 from hqp_env.planning.visibility import shortest_path
 from hqp_env.scenarios import Scenario
 from hqp_env.scenarios.geometry import passing_clearance
-from hqp_env.tasks import NavigationTask
 
 __all__ = ["ARC_STEP", "plan_waypoints", "team_clearance"]
 

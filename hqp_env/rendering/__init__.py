@@ -1,5 +1,8 @@
-"""Pieces of the pygame renderer (:class:`hqp_env.render.TransportRenderer` assembles them).
+"""Layer 6: the pygame renderer, :class:`hqp_env.rendering.render.TransportRenderer`, and its parts.
 
+May import: every layer below it (up to :mod:`hqp_env.sim`); never the environments.
+
+- :mod:`~hqp_env.rendering.render`: the renderer, which assembles the parts below;
 - :mod:`~hqp_env.rendering.viewport`: world metres to pixels, fitted to a scenario;
 - :mod:`~hqp_env.rendering.canvas`: the offscreen surface and its pixels as an array;
 - :mod:`~hqp_env.rendering.palette`: colours and the formation-error colour scale;

@@ -38,7 +38,8 @@ as text.
 from hqp_env.scenarios.builtin import BUILTIN_NAMES, builtin_scenario, resolve_scenario
 from hqp_env.scenarios.files import load_scenario, save_scenario
 from hqp_env.scenarios.generator import random_scenario
-from hqp_env.scenarios.scenario import Noise, Scenario
+from hqp_env.scenarios.noise import Noise
+from hqp_env.scenarios.scenario import Scenario
 
 __all__ = [
     "BUILTIN_NAMES",

@@ -31,11 +31,11 @@ import math
 
 import numpy as np
 
-from hqp_env.kinematics import offset_points
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.scenarios.geometry import ObstacleMap, passing_clearance, placed_shape
 from hqp_env.scenarios.scenario import SENSOR_MARGIN, Scenario
-from hqp_env.tasks import NavigationTask
 from hqp_env.world.obstacles import Box, Circle, Obstacle
 from hqp_env.world.payload import PayloadSpec
 from hqp_env.world.robots import RobotSpec

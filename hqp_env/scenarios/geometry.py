@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import pymunk
 
-from hqp_env.tasks import FormationTask
+from hqp_env.control.tasks import FormationTask
 from hqp_env.world.obstacles import Box, Obstacle, build_shapes
 from hqp_env.world.payload import Payload, PayloadSpec
 from hqp_env.world.robots import RobotSpec
@@ -179,7 +179,7 @@ def placed_shape(shape: np.ndarray, pose: Sequence[float]) -> np.ndarray:
 
     The formation frame's origin is the shape's centroid q̄ and its yaw is ψ (docs/method.md
     §3): p_i = (x, y) + R(ψ) (q_i - q̄), shape (n, 2). The placed points have formation
-    pose (x, y, ψ) for :meth:`~hqp_env.tasks.NavigationTask.formation_pose`.
+    pose (x, y, ψ) for :meth:`~hqp_env.control.tasks.NavigationTask.formation_pose`.
     """
     x, y, psi = (float(value) for value in pose)
     c, s = np.cos(psi), np.sin(psi)

@@ -1,9 +1,9 @@
 r"""A transport mission: robots, desired shape, goals, obstacles and the world's settings.
 
 A :class:`Scenario` is checked when it is built, whether in Python, from a dict or from a file:
-shapes and weights by the tasks (:class:`~hqp_env.tasks.FormationTask`,
-:class:`~hqp_env.tasks.NavigationTask`), obstacles by their own classes, controller overrides
-by :class:`~hqp_env.params.ControllerParams`, and the geometry by pymunk queries
+shapes and weights by the tasks (:class:`~hqp_env.control.tasks.FormationTask`,
+:class:`~hqp_env.control.tasks.NavigationTask`), obstacles by their own classes, controller
+overrides by :class:`~hqp_env.common.params.ControllerParams`, and the geometry by pymunk queries
 (:mod:`hqp_env.scenarios.geometry`), so that an impossible mission fails at load rather than
 running its whole duration:
 
@@ -31,15 +31,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
-from hqp_env.kinematics import offset_points
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import FormationTask, NavigationTask, wrap_angle
 from hqp_env.scenarios.codec import (
     check_keys,
     check_numbers,
@@ -58,8 +58,8 @@ from hqp_env.scenarios.geometry import (
     placed_shape,
     plate_footprint,
 )
+from hqp_env.scenarios.noise import Noise
 from hqp_env.scenarios.thresholds import raised_thresholds
-from hqp_env.tasks import FormationTask, NavigationTask, wrap_angle
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.obstacles import Box, Circle, Compound, Obstacle, Polygon
 from hqp_env.world.payload import PayloadSpec
@@ -92,32 +92,6 @@ obstacle coming into range never asks the team to brake at once: its row comes i
 jump in the command. It is also the margin of :func:`~hqp_env.scenarios.random_scenario`.
 With a smaller ``team_avoidance_gain``, set a larger ``sensor_range`` for the same effect.
 """
-
-
-@dataclass(frozen=True)
-class Noise:
-    """Localisation noise on the poses the controller sees (Gaussian, independent per robot).
-
-    Attributes:
-        position_std: standard deviation of the x and y errors [m], >= 0. The paper's lidar
-            localisation: about 0.034 m.
-        heading_std: standard deviation of the heading error [rad], >= 0.
-    """
-
-    position_std: float = 0.0
-    heading_std: float = 0.0
-
-    def __post_init__(self) -> None:
-        for item, unit in zip(fields(self), ("m", "rad"), strict=True):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ValueError(f"Noise.{item.name} must be a number [{unit}], got {value!r}")
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(
-                    f"Noise.{item.name} must be finite and >= 0 [{unit}], got {value!r}; use 0 "
-                    "for exact localisation"
-                )
-            object.__setattr__(self, item.name, float(value))
 
 
 class _ReadOnlyMapping(Mapping[str, Any]):
@@ -158,7 +132,7 @@ class Scenario:
         disturbances: plant errors the controller does not know about; per-robot sequences
             must have n entries.
         time_limit: mission time limit [s], > 0; ``None`` lets :attr:`duration` derive one.
-        controller: :class:`~hqp_env.params.ControllerParams` overrides by field name,
+        controller: :class:`~hqp_env.common.params.ControllerParams` overrides by field name,
             stored as a read-only mapping.
         payload_mounted: start in S2 with the payload already pinned; the start offset points
             must then be in the desired shape (||d - d*|| < ``carry_threshold``).

@@ -21,11 +21,9 @@ raise a scenario's thresholds to them when their noise keywords set the noise.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from hqp_env.params import ControllerParams
-    from hqp_env.scenarios.scenario import Noise
+from hqp_env.common.params import ControllerParams
+from hqp_env.scenarios.noise import Noise
 
 __all__ = ["CARRY_NOISE_RATIO", "REFORM_NOISE_RATIO", "noise_thresholds", "raised_thresholds"]
 

@@ -28,7 +28,7 @@ import math
 
 import numba
 
-from hqp_env.kernel_types import IN2, INDEX2, OUT2, OUT_INDEX1
+from hqp_env.common.kernel_types import IN2, INDEX2, OUT2, OUT_INDEX1
 
 __all__ = ["CIRCLE", "NORMAL_EPSILON", "POLYGON", "read_table"]
 

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from hqp_env.frozen import unchecked
-from hqp_env.tasks.obstacles import Proximity
+from hqp_env.common.frozen import unchecked
+from hqp_env.common.proximity import Proximity
 
 __all__ = ["Contacts", "Readout", "SensorReadings"]
 
@@ -84,7 +84,8 @@ class Readout:
         """A readout of arrays that are all read-only already (the world's, every period).
 
         The same instance as ``Readout(**fields)``, without the frozen dataclass's
-        ``object.__setattr__`` calls and the flag changes (:func:`hqp_env.frozen.unchecked`).
+        ``object.__setattr__`` calls and the flag changes (:func:`hqp_env.common.frozen.unchecked`):
+        about 4.6 µs saved a period, 9 % of a world step (``benchmarks/construction.py``).
         """
         return unchecked(cls, **fields)
 

@@ -1,7 +1,7 @@
 r"""Husky-like robots as pymunk box bodies, driven by two wheels with a linear slip-force law.
 
 **Longitudinal: wheel forces.** Each robot has a left and a right wheel at (0, ±b/2) in its
-frame (b the full track, :class:`~hqp_env.params.ControllerParams`). Before every physics
+frame (b the full track, :class:`~hqp_env.common.params.ControllerParams`). Before every physics
 substep, with h(θ) = (cos θ, sin θ) the heading, v_f = (ẋ, ẏ)·h the robot centre's forward
 speed and θ̇ its yaw rate, the ground speeds of the wheels' contact points along the heading
 are v_l = v_f - θ̇ b / 2 and v_r = v_f + θ̇ b / 2, and each wheel pushes along the heading with

@@ -21,8 +21,8 @@ import math
 import numpy as np
 import pymunk
 
-from hqp_env.frozen import unchecked
-from hqp_env.tasks.obstacles import Proximity
+from hqp_env.common.frozen import unchecked
+from hqp_env.common.proximity import Proximity
 from hqp_env.world.point_queries import CIRCLE, POLYGON, read_table
 from hqp_env.world.readouts import SensorReadings
 
@@ -131,9 +131,10 @@ def _edge_normals(vertices: np.ndarray, parts: np.ndarray) -> np.ndarray:
 def _proximity(table: np.ndarray, owners: np.ndarray | None) -> Proximity:
     """Readings (d_o, p_o, n_o) per row of a table, as a Proximity.
 
-    Proximity's own checks cost more than the queries of a whole control period; the
-    sensor's arrays are consistent by construction and finite as the query points are
-    (:func:`hqp_env.frozen.unchecked`).
+    The sensor's arrays are consistent by construction and finite as the query points are,
+    so Proximity's checks are skipped (:func:`hqp_env.common.frozen.unchecked`): they cost
+    more than the queries, about 14 µs a reading set, 5 % of an env step
+    (``benchmarks/construction.py``).
 
     Args:
         table: readings from finite query points, shape (m, 5).

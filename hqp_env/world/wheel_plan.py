@@ -1,7 +1,7 @@
 r"""One control period of the wheel model in one compiled call (:mod:`hqp_env.world.wheels`).
 
 For n robots, with W the wheel matrix ((v, ω) ↦ (ω_l, ω_r) = W (v, ω),
-:func:`~hqp_env.kinematics.wheel_matrix`) and clip(·) each wheel speed clipped to
+:func:`~hqp_env.common.unicycle.wheel_matrix`) and clip(·) each wheel speed clipped to
 [ω_min, ω_max]:
 
 1. commanded ω_c = (v, ω) Wᵀ per robot, saturated ω_s = clip(ω_c);

@@ -1,7 +1,7 @@
 r"""From commanded (v, ω) to the speeds the wheels really turn at (docs/method.md §5).
 
 For each robot and control period of length T, with r the assumed wheel radius and b the
-full track (:class:`~hqp_env.params.ControllerParams`):
+full track (:class:`~hqp_env.common.params.ControllerParams`):
 
 1. wheel speeds of the command ω_w = (ω_l, ω_r) = ((v - b ω / 2) / r, (v + b ω / 2) / r);
 2. saturation: each wheel is clipped on its own to [ω_min, ω_max], as a motor driver does
@@ -36,8 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hqp_env.kinematics import wheel_matrix
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import wheel_matrix
 from hqp_env.world.wheel_plan import plan_wheels
 
 __all__ = ["CLIP_TOLERANCE", "WheelModel", "WheelPlan"]
@@ -94,7 +94,7 @@ class WheelModel:
         # (n, 2), filled in place.
         self._period: tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._radius = params.wheel_radius * wheel_radius_ratio
-        # W: (v, ω) ↦ (ω_l, ω_r), as kinematics.wheel_speeds.
+        # W: (v, ω) ↦ (ω_l, ω_r), as unicycle.wheel_speeds.
         self._to_wheels = wheel_matrix(params.wheel_radius, params.track_width)
         # (ω_l, ω_r) @ this = (v, ω): the twist of wheel speeds, eq. (21) inverted.
         self._to_twist = np.linalg.inv(self._to_wheels.T)

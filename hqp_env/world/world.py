@@ -31,8 +31,8 @@ import numpy as np
 import pymunk
 from numpy.typing import ArrayLike
 
-from hqp_env.kinematics import offset_points
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import offset_points
 from hqp_env.world.contacts import ContactMonitor
 from hqp_env.world.disturbances import Disturbances
 from hqp_env.world.layers import OBSTACLE_FILTER, Layer

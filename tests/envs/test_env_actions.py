@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from hqp_env import transport_v0
+from hqp_env.common.unicycle import unicycle_from_wheel_speeds, wheel_speeds
 from hqp_env.envs import TransportEnv
 from hqp_env.envs.actions import ActionMap, largest_speeds
-from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 # How far more the bodies may lag behind a safe-residual command than behind the HQP's own:
 # each body follows its command through the slip law with the time constant

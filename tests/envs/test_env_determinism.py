@@ -9,7 +9,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from hqp_env import transport_v0
 from hqp_env.envs import ENV_IDS, TransportEnv
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 
 MODES = ("residual", "gain_residual", "direct", "safe_residual")
 

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 import hqp_env  # noqa: F401  (registers the ids)
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import FormationTask, NavigationTask
 from hqp_env.envs import TransportEnv
 from hqp_env.envs.config import DISTURBED_PRESET
-from hqp_env.kinematics import offset_points
 from hqp_env.scenarios import Noise, builtin_scenario, save_scenario
 from hqp_env.scenarios.geometry import placed_shape
 from hqp_env.scenarios.thresholds import noise_thresholds
-from hqp_env.tasks import FormationTask, NavigationTask
 
 
 def test_carrying_start_places_the_team_in_the_shape_at_the_scenario_start():

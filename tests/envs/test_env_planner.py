@@ -11,7 +11,7 @@ from hqp_env import transport_v0
 from hqp_env.envs import TransportEnv
 from hqp_env.planning import plan_waypoints
 from hqp_env.scenarios import builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.simulation import TransportSimulation
 from hqp_env.world.obstacles import Box
 
 

@@ -12,9 +12,9 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from baselines.oracle import RadiusOracle
 from hqp_env import transport_v0
+from hqp_env.common.params import ControllerParams
 from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.layouts import centralised_size, local_size
-from hqp_env.params import ControllerParams
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", DeprecationWarning)

@@ -1,4 +1,4 @@
-"""Rendering through hqp_env.render: frames of the documented shape, a headless window."""
+"""Rendering through hqp_env.rendering.render: frames of the documented shape, a headless window."""
 
 import warnings
 

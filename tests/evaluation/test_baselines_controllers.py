@@ -12,9 +12,10 @@ from baselines import (
 )
 from baselines.saturation import saturate_wheels
 from hqp_env import ControllerParams, Stage, TransportController
-from hqp_env.kinematics import wheel_speeds
-from hqp_env.mission import run_mission
+from hqp_env.common.unicycle import wheel_speeds
+from hqp_env.control.team import TeamController
 from hqp_env.scenarios import BUILTIN_NAMES, builtin_scenario
+from hqp_env.sim.mission import run_mission
 
 SQUARE = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]])
 WEIGHTS = [0.5, 0.5, 0.0, 0.0]
@@ -79,7 +80,7 @@ def test_saturation_scales_each_robot_into_the_limits_and_keeps_its_curvature():
 
 def _formation_residual(controller, poses, commands=None):
     """||A_f u - b_f|| of the formation level; its least-squares optimum when commands is None."""
-    points, jx = controller._kinematics.evaluate(poses)
+    points, jx = controller.tasks.kinematics.evaluate(poses)
     jacobian, error = controller.formation.evaluate(points)
     A, b = jacobian @ jx, -controller.params.formation_gain * error
     u = np.linalg.lstsq(A, b, rcond=None)[0] if commands is None else commands.ravel()
@@ -144,8 +145,13 @@ def test_bad_arguments_are_rejected_with_the_fix():
     with pytest.raises(ValueError, match="unknown controller 'pid'; choose one of hqp"):
         make_controller("pid", builtin_scenario("sim1"))
     baseline = NullSpaceController(SQUARE, WEIGHTS)
-    output = baseline.step(IN_SHAPE, np.zeros(3))
-    with pytest.raises(TypeError, match="no priority stack"):
-        baseline.track(output, output.commands)
+    baseline.step(IN_SHAPE, np.zeros(3))
     with pytest.raises(ValueError, match="poses must have shape"):
         baseline.step(IN_SHAPE[:3], np.zeros(3))
+
+
+@pytest.mark.parametrize("name", [name for name in CONTROLLER_NAMES if name != "hqp"])
+def test_baselines_share_the_tasks_and_stages_not_the_hqp_controller(name):
+    baseline = make_controller(name, builtin_scenario("sim1"))
+    assert TransportController not in type(baseline).__mro__
+    assert isinstance(baseline, TeamController) and not hasattr(baseline, "track")

@@ -7,9 +7,9 @@ import pytest
 
 from baselines.clearance import ClearanceGauge, min_clearance, plate_half_extents
 from baselines.metrics import METRIC_NAMES, mission_metrics
-from hqp_env.mission import MissionLog, run_mission
 from hqp_env.scenarios import Scenario, builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.mission import MissionLog, run_mission
+from hqp_env.sim.simulation import TransportSimulation
 from hqp_env.world.obstacles import Box, Circle
 
 NAN = math.nan

@@ -8,9 +8,9 @@ from PIL import Image
 
 from baselines.evaluate import main
 from baselines.video import DEFAULT_SIZE, HOLD_LAST, VideoRecorder, video_paths
-from hqp_env.mission import run_mission
 from hqp_env.scenarios import builtin_scenario
-from hqp_env.simulation import TransportSimulation
+from hqp_env.sim.mission import run_mission
+from hqp_env.sim.simulation import TransportSimulation
 
 WIDTH, HEIGHT = DEFAULT_SIZE
 

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from hqp_env.kinematics import offset_points
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import FormationTask, NavigationTask
 from hqp_env.scenarios import BUILTIN_NAMES, Scenario, builtin_scenario
 from hqp_env.scenarios.geometry import ObstacleMap, passing_clearance
-from hqp_env.tasks import FormationTask, NavigationTask
 from hqp_env.world import Box, Circle, Compound, World
 from hqp_env.world.layers import Layer
 

@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 import yaml
 
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.scenarios import Scenario, load_scenario, random_scenario
 from hqp_env.scenarios.geometry import ObstacleMap, body_reach, placed_shape, plate_footprint
-from hqp_env.simulation import TransportSimulation
-from hqp_env.tasks import NavigationTask
+from hqp_env.sim.simulation import TransportSimulation
 from hqp_env.world import Box, Circle, Compound, PayloadSpec, RobotSpec
 from hqp_env.world.layers import Layer
 

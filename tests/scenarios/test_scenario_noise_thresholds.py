@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from hqp_env.mission import run_mission
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
 from hqp_env.scenarios import Noise, builtin_scenario
 from hqp_env.scenarios.thresholds import noise_thresholds
+from hqp_env.sim.mission import run_mission
 
 
 def test_noise_thresholds_follow_the_seen_error_of_a_perfect_formation():

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
 from hqp_env.scenarios import Scenario, random_scenario
 from hqp_env.scenarios.geometry import ObstacleMap, overlapping_footprints
 from hqp_env.world import Box, Circle, RobotSpec

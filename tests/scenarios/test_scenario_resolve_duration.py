@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.scenarios import (
     Scenario,
     builtin_scenario,
@@ -14,7 +15,6 @@ from hqp_env.scenarios import (
     save_scenario,
 )
 from hqp_env.scenarios.geometry import overlapping_footprints, placed_shape
-from hqp_env.tasks import NavigationTask
 from hqp_env.world import RobotSpec
 
 

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 import yaml
 
-from hqp_env.kinematics import offset_points
-from hqp_env.mission import run_mission
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.tasks import NavigationTask
 from hqp_env.scenarios import Scenario, builtin_scenario, load_scenario, random_scenario
 from hqp_env.scenarios.geometry import passing_clearance, placed_shape
 from hqp_env.scenarios.scenario import SENSOR_MARGIN
-from hqp_env.tasks import NavigationTask
+from hqp_env.sim.mission import run_mission
 from hqp_env.world import Circle, PayloadSpec
 
 OFFSET = 0.2  # [m], the default offset length l

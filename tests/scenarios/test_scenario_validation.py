@@ -6,7 +6,7 @@ import pickle
 import numpy as np
 import pytest
 
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
 from hqp_env.scenarios import Noise, Scenario
 from hqp_env.scenarios.geometry import passing_clearance
 from hqp_env.world import Circle, Disturbances, PayloadSpec

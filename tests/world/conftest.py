@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
 
 
 @pytest.fixture

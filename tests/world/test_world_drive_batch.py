@@ -13,7 +13,7 @@ import numpy as np
 import pymunk
 import pytest
 
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
 from hqp_env.world import PayloadSpec, RobotSpec
 from hqp_env.world.payload import Payload
 from hqp_env.world.robots import WheelDrive

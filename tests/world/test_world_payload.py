@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from hqp_env import Stage, TransportController
-from hqp_env.kinematics import offset_jacobian_blocks, offset_points
-from hqp_env.tasks import FormationTask
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.kinematics import offset_jacobian_blocks
+from hqp_env.control.tasks import FormationTask
 from hqp_env.world import Disturbances, PayloadSpec, RobotSpec, World
 
 

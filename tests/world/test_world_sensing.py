@@ -6,7 +6,7 @@ import numpy as np
 import pymunk
 import pytest
 
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
 from hqp_env.world import Box, Circle, Compound, Polygon, World
 from hqp_env.world.obstacles import build_shapes
 

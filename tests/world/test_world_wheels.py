@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hqp_env.kinematics import unicycle_from_wheel_speeds, wheel_speeds
-from hqp_env.params import ControllerParams
+from hqp_env.common.params import ControllerParams
+from hqp_env.common.unicycle import unicycle_from_wheel_speeds, wheel_speeds
 from hqp_env.world import Disturbances, RobotSpec, World
 from hqp_env.world.wheels import WheelModel
 

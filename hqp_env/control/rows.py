@@ -1,9 +1,10 @@
 r"""Compiled arithmetic of a control step: offset points, J_x, task rows and level rows.
 
-The one implementation of the per-step formulas of :mod:`hqp_env.kinematics` and
-:mod:`hqp_env.tasks` (see those modules for the maths); they call these kernels, and
-:func:`step_rows` chains them for :meth:`hqp_env.controller.TransportController.step`, so that a
-step needs one compiled call. Units: metres, radians, seconds.
+The one implementation of the per-step formulas of :mod:`hqp_env.control.kinematics` and
+:mod:`hqp_env.control.tasks` (see those modules for the maths); they call these kernels, and
+:func:`step_rows` chains them for
+:meth:`hqp_env.control.controller.TransportController.step`, so that a step needs one compiled
+call. Units: metres, radians, seconds.
 
 Every kernel writes its results into C-ordered float64 arrays that the caller allocates
 (new ones at every step: the controller hands them on to the solver and to its outputs, which
@@ -17,6 +18,7 @@ centroid sums differ from numpy's BLAS results by round-off only.
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable
 
@@ -24,13 +26,12 @@ import numba
 import numpy as np
 from numba import types
 
-from hqp_env.kernel_types import IN1, IN2, INDEX1, INDEX2, OUT1, OUT2
+from hqp_env.common.kernel_types import IN1, IN2, INDEX1, INDEX2, OUT1, OUT2
 
 __all__ = [
     "COINCIDENT_DISTANCE",
-    "INVALID_OWNER",
-    "NOT_FINITE",
     "NO_OWNERS",
+    "RowsStatus",
     "avoidance_rows",
     "formation_rows",
     "level_rows",
@@ -42,10 +43,16 @@ __all__ = [
 
 #: Two points closer than this [m] have no defined direction: their formation row is zero.
 COINCIDENT_DISTANCE = 1e-9
-#: :func:`step_rows`'s result for non-finite poses or goal.
-NOT_FINITE = -1.0
-#: :func:`step_rows`'s result for an individual reading whose owner is not a robot index.
-INVALID_OWNER = -2.0
+
+
+class RowsStatus(enum.IntEnum):
+    """Whether :func:`step_rows` could build the rows, or what was wrong with its input."""
+
+    BUILT = 0
+    NOT_FINITE = 1  # poses or goal
+    INVALID_OWNER = 2  # an individual reading's owner is not a robot index
+
+
 #: The heading row of J_n is zero where |S|² is below this [m²] (the heading is undefined).
 _HEADING_DEFINED = 1e-18
 
@@ -224,7 +231,7 @@ def _finite_state(poses, goal):
 
 
 @_kernel(
-    _F(
+    types.Tuple((_F, types.int64))(
         IN2, IN1, IN2, INDEX1, IN1, IN2, IN1,
         INDEX2, IN1, IN1, _F, _F, IN1, IN1, _F, _F, _F, _F,
         OUT2, OUT1,
@@ -238,7 +245,7 @@ def step_rows(
     individual_gain, individual_safety, team_gain, team_safety,
     rows, targets,
 ):  # fmt: skip
-    """Every level's rows of a control step, in one call; returns ||d - d*||.
+    """Every task's rows of a control step, in one call; returns (||d - d*||, status).
 
     Evaluates the offset points and J_x (:func:`offset_kinematics`), J_f and d - d*
     (:func:`formation_rows`) and the navigation task (:func:`navigation_rows`), and writes
@@ -249,11 +256,12 @@ def step_rows(
     - ``rows`` (m + k_i + 3 + k_t, 2n): A_f = J_f J_x, C_i J_x, A_n = J_n J_x, C_t J_x;
     - ``targets`` (same length): b_f = -λ_f (d - d*), d_i, b_n = -λ_n ⊙ e_n, d_t.
 
-    Returns ``NOT_FINITE`` for non-finite poses or goal and ``INVALID_OWNER`` for an
-    individual reading's owner out of 0..n-1 (the outputs are then incomplete).
+    The status is a :class:`RowsStatus`: ``NOT_FINITE`` for non-finite poses or goal and
+    ``INVALID_OWNER`` for an individual reading's owner out of 0..n-1 (the outputs are then
+    incomplete, and the norm is NaN).
     """
     if not _finite_state(poses, goal):
-        return NOT_FINITE
+        return math.nan, RowsStatus.NOT_FINITE
     n, m = poses.shape[0], edges.shape[0]
     points, jx = np.empty((n, 2)), np.empty((2 * n, 2 * n))
     formation_jacobian, formation_error = np.empty((m, 2 * n)), np.empty(m)
@@ -265,7 +273,7 @@ def step_rows(
         individual_normals, individual_owners, individual_distances, individual_gain,
         individual_safety, rows[:m], targets[:m], rows[m:split], targets[m:split],
     ):  # fmt: skip
-        return INVALID_OWNER
+        return math.nan, RowsStatus.INVALID_OWNER
     navigation_jacobian, navigation_error = np.empty((3, 2 * n)), np.empty(3)
     navigation_rows(points, weights, reference_heading, goal, navigation_jacobian, navigation_error)
     level_rows(
@@ -274,4 +282,4 @@ def step_rows(
         rows[split : split + 3], targets[split : split + 3],
         rows[split + 3 :], targets[split + 3 :],
     )  # fmt: skip
-    return norm
+    return norm, RowsStatus.BUILT

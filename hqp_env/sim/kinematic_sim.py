@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqp_env.controller import Stage, TransportController
-from hqp_env.kinematics import offset_points
-from hqp_env.tasks import Proximity
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.controller import Stage, TransportController
+from hqp_env.control.tasks import Proximity
 
 __all__ = ["KinematicLog", "KinematicSimulator", "disc_proximity", "run_kinematic"]
 

@@ -31,11 +31,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hqp_env.controller import ControlOutput, Stage, TransportController
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.controller import ControlOutput, Stage, TransportController
+from hqp_env.control.tasks import FormationTask, NavigationTask
+from hqp_env.control.team import TeamController
 from hqp_env.scenarios import Scenario
 from hqp_env.scenarios.geometry import placed_shape
-from hqp_env.tasks import FormationTask, NavigationTask
 from hqp_env.world import Readout, SensorReadings, World
 
 __all__ = ["PeriodRecord", "Target", "TransportSimulation"]
@@ -90,8 +91,8 @@ class TransportSimulation:
         scenario: robots, shape, goals, obstacles, payload, noise and disturbances.
         dt: control period [s].
         controller: the controller to run (the HQP controller built from the scenario by
-            default); anything with :class:`~hqp_env.controller.TransportController`'s
-            ``step`` and ``reset``. It is reset to the scenario's starting stage.
+            default) or a baseline (:class:`~hqp_env.control.team.TeamController`); anything
+            with its ``step`` and ``reset``. It is reset to the scenario's starting stage.
         rng: source of the localisation noise; ``numpy.random.default_rng(scenario.seed)``
             by default.
         waypoints: per goal, positions (x, y) [m] to pass through before it, shape (k_i, 2)
@@ -111,7 +112,7 @@ class TransportSimulation:
         scenario: Scenario,
         *,
         dt: float = 0.05,
-        controller: TransportController | None = None,
+        controller: TeamController | None = None,
         rng: np.random.Generator | None = None,
         waypoints: Sequence[ArrayLike] | None = None,
         position_tolerance: float = 0.05,

@@ -15,7 +15,7 @@ from typing import Literal
 
 import numpy as np
 
-from hqp_env.control_rows import formation_rows
+from hqp_env.control.rows import formation_rows
 
 __all__ = ["FormationTask", "complete_edges", "minimally_rigid_edges"]
 

@@ -24,8 +24,8 @@ import numbers
 
 import numpy as np
 
-from hqp_env.controller import Stage
-from hqp_env.kinematics import offset_points
+from hqp_env.common.unicycle import offset_points
+from hqp_env.control.controller import Stage
 from hqp_env.rendering.canvas import Canvas
 from hqp_env.rendering.palette import (
     FLOOR,
@@ -55,7 +55,7 @@ from hqp_env.rendering.viewport import Viewport, scenario_bounds
 from hqp_env.rendering.window import Window
 from hqp_env.scenarios import Scenario
 from hqp_env.scenarios.geometry import placed_shape
-from hqp_env.simulation import Target, TransportSimulation
+from hqp_env.sim.simulation import Target, TransportSimulation
 from hqp_env.world import RobotSpec, World
 from hqp_env.world.layers import Layer
 from hqp_env.world.specs import check_count
@@ -77,7 +77,7 @@ _GOAL_POINT_RADIUS = 0.07
 
 
 class TransportRenderer:
-    """Draws a :class:`~hqp_env.simulation.TransportSimulation` on an offscreen surface.
+    """Draws a :class:`~hqp_env.sim.simulation.TransportSimulation` on an offscreen surface.
 
     pygame's font module is initialised on construction and the display only by
     :meth:`show`; with ``SDL_VIDEODRIVER=dummy`` everything runs without a screen.
@@ -87,7 +87,7 @@ class TransportRenderer:
         width: frame width [px], an integer >= ``MIN_WIDTH``.
         height: frame height [px], an integer >= ``MIN_HEIGHT``.
         robot: the robot bodies' dimensions; ``RobotSpec()`` by default, which is what
-            :class:`~hqp_env.simulation.TransportSimulation` builds.
+            :class:`~hqp_env.sim.simulation.TransportSimulation` builds.
         error_limit: the inter-distance error [m] drawn full red, > 0; by default the
             scenario's ``reform_threshold`` (0.1 m: the S2 to S1 switch-back).
         margin: free border [m] around the fitted region, >= 0.

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hqp_env.kinematics import wheel_matrix
+from hqp_env.common.unicycle import wheel_matrix
 
 __all__ = ["wheel_limit_constraints"]
 

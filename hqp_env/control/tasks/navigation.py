@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hqp_env.control_rows import navigation_rows
+from hqp_env.control.rows import navigation_rows
 
 __all__ = ["NavigationTask", "wrap_angle"]
 

@@ -1,6 +1,6 @@
 """The mission runner: the controller drives the physical world through a scenario.
 
-The loop of :class:`~hqp_env.simulation.TransportSimulation` (S1 without the payload,
+The loop of :class:`~hqp_env.sim.simulation.TransportSimulation` (S1 without the payload,
 mounting at the switch, S2 over the goals, each optionally preceded by a planner's
 waypoints), run until the last goal is reached or for the scenario's duration. Everything a
 period shows is recorded in a :class:`MissionLog` of arrays, which evaluation and plots read.
@@ -21,9 +21,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hqp_env.controller import Stage, TransportController
+from hqp_env.control.controller import Stage
+from hqp_env.control.team import TeamController
 from hqp_env.scenarios import Scenario
-from hqp_env.simulation import PeriodRecord, TransportSimulation
+from hqp_env.sim.simulation import PeriodRecord, TransportSimulation
 
 __all__ = ["MissionLog", "run_mission"]
 
@@ -120,7 +121,7 @@ def run_mission(
     dt: float = 0.05,
     position_tolerance: float = 0.05,
     heading_tolerance: float = math.radians(2.0),
-    controller: TransportController | None = None,
+    controller: TeamController | None = None,
     waypoints: Sequence[ArrayLike] | None = None,
     settle_time: float = 0.0,
     on_period: Callable[[TransportSimulation], None] | None = None,
@@ -133,7 +134,8 @@ def run_mission(
         position_tolerance: distance [m] of the centroid to a goal that counts as reached.
         heading_tolerance: heading error [rad] that counts as reached. *Ours*: 2°.
         controller: the controller to run (the HQP controller built from the scenario by
-            default); anything with :class:`TransportController`'s ``step`` and ``reset``.
+            default) or a baseline; anything with :class:`~hqp_env.control.team.TeamController`'s
+            ``step`` and ``reset``.
             It is reset to the scenario's starting stage. The errors in the log are measured
             by the runner's own tasks (every pair of robots), whatever the controller.
         waypoints: per goal, positions (x, y) [m] to pass through before it (a planner's).
