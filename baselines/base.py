@@ -37,13 +37,7 @@ class BaselineController(TeamController):
         individual: Proximity | None = None,
         team: Proximity | None = None,
     ) -> ControlOutput:
-        """Update the stage and compute the baseline's commands for the current state.
-
-        Args:
-            poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
-            goal: formation pose to reach (x, y, ψ) [m, m, rad] (used in S2).
-            individual: obstacles sensed from each robot's offset point.
-            team: obstacles sensed from the centroid.
+        """Update the stage and compute the commands (arguments: ``TeamController.step``).
 
         Returns:
             The commands and diagnostics; ``levels`` is empty (no stack to track in).

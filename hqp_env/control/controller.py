@@ -130,13 +130,7 @@ class TransportController(TeamController):
         individual: Proximity | None = None,
         team: Proximity | None = None,
     ) -> ControlOutput:
-        """Update the stage and compute the commands for the current state.
-
-        Args:
-            poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
-            goal: formation pose to reach (x, y, ψ) [m, m, rad] (used in S2).
-            individual: obstacles sensed from each robot's offset point (S1).
-            team: obstacles sensed from the centroid (S2).
+        """Update the stage and solve its stack (arguments: :meth:`TeamController.step`).
 
         Returns:
             The commands and diagnostics; see :class:`ControlOutput`.

@@ -348,7 +348,17 @@ class TeamController(abc.ABC):
         individual: Proximity | None = None,
         team: Proximity | None = None,
     ) -> object:
-        """Update the stage and compute the commands for the current state."""
+        """Update the stage and compute the commands for the current state.
+
+        Args:
+            poses: robot centre poses (x, y, θ) [m, m, rad], shape (n, 3).
+            goal: formation pose to reach (x, y, ψ) [m, m, rad] (used in S2).
+            individual: obstacles sensed from each robot's offset point (S1).
+            team: obstacles sensed from the centroid (S2).
+
+        Returns:
+            The commands and diagnostics (:class:`~hqp_env.control.controller.ControlOutput`).
+        """
 
 
 _NO_INDIVIDUAL = Proximity.empty(with_owners=True)
