@@ -26,11 +26,21 @@ KERNEL_TESTS := tests/world tests/test_controller.py tests/test_hqp_known.py \
 	tests/test_hqp_properties.py tests/test_hqp_descent.py tests/envs/test_env_fuzz.py \
 	tests/envs/test_env_observation.py tests/test_kinematics.py tests/test_control_table.py
 
-test: $(VENV)/.dev
+# The oldest pymunk of the supported range (pyproject.toml), which has none of the internals
+# of the compiled physics path: the world runs on its public-API path there.
+OLDEST_PYMUNK := 7.0.1
+PHYSICS_TESTS := tests/world tests/test_simulation.py tests/test_mission.py \
+	tests/envs/test_env_api.py tests/envs/test_env_determinism.py
+
+$(VENV)/pymunk-$(OLDEST_PYMUNK): $(VENV)/.core
+	$(PY) -m pip install --disable-pip-version-check -q --no-deps --target $@ pymunk==$(OLDEST_PYMUNK)
+
+test: $(VENV)/.dev $(VENV)/pymunk-$(OLDEST_PYMUNK)
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest
 	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$(VENV)/numba-boundscheck $(PY) -m pytest -q $(KERNEL_TESTS)
+	PYTHONPATH=$(VENV)/pymunk-$(OLDEST_PYMUNK) $(PY) -m pytest -q -rs $(PHYSICS_TESTS)
 
 # Ray RLlib in its own venv: ray pins its own gymnasium (1.2.2 for ray 2.60), the main venv
 # has the newest. `make rllib` builds it (the rllib extra, pytest, and hypothesis for

@@ -131,3 +131,9 @@ def test_the_walk_sees_function_local_type_checking_and_relative_imports():
     )
     found = imported_modules(source, "hqp_env.control")
     assert {"hqp_env.world", "hqp_env.control.controller", "hqp_env.control.rows"} <= found
+
+
+@pytest.mark.parametrize("package", sorted(ALLOWED))
+def test_each_package_says_its_layer_and_what_it_may_import(package):
+    doc = ast.get_docstring(ast.parse((ROOT / package / "__init__.py").read_text()))
+    assert doc is not None and doc.startswith("Layer ") and "May import" in doc, package

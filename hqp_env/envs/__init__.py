@@ -1,4 +1,6 @@
-"""Gymnasium and PettingZoo environments over the simulation core.
+"""Layer 7: the Gymnasium and PettingZoo environments over the simulation core.
+
+May import: every layer below it (up to :mod:`hqp_env.rendering`).
 
 - :class:`TransportEnv`: the centralised Gymnasium environment, registered on
   ``import hqp_env`` as ``hqp_env/Transport-v0`` (and the variants of

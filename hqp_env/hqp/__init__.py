@@ -1,4 +1,7 @@
-"""A general hierarchical QP solver on piqp: ``solve_hqp(levels, G, h)``."""
+"""Layer 1: a general hierarchical QP solver on piqp, ``solve_hqp(levels, G, h)``.
+
+It knows nothing of robots. May import: :mod:`hqp_env.common` only (numpy, numba, piqp).
+"""
 
 from hqp_env.hqp.piqp_backend import PiqpBackend
 from hqp_env.hqp.problem import Level

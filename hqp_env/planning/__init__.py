@@ -1,4 +1,7 @@
-"""Global planning: waypoints around the obstacles, for the navigation task to track.
+"""Layer 4: global planning, waypoints around the obstacles for the navigation task to track.
+
+May import: :mod:`hqp_env.common`, :mod:`hqp_env.control`, :mod:`hqp_env.world` and
+:mod:`hqp_env.scenarios`.
 
 The reactive HQP controller gets stuck in front of a U-shaped obstacle (the paper's named
 limitation, the ``u_trap`` scenario). :func:`plan_waypoints` gives, for every goal, the

@@ -1,4 +1,6 @@
-"""Scenarios: the robots, desired shape, goals, obstacles and settings of a transport mission.
+"""Layer 3: scenarios, the robots, desired shape, goals, obstacles and settings of a mission.
+
+May import: :mod:`hqp_env.common`, :mod:`hqp_env.control` and :mod:`hqp_env.world`.
 
 Build a :class:`Scenario` in Python, load one from a file (:func:`load_scenario`), take a
 built-in (:func:`builtin_scenario`: ``sim1``, ``sim2``, ``experiment``, ``u_trap``) or draw a

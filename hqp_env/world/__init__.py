@@ -1,4 +1,6 @@
-"""The physical world (pymunk): robots, payload, obstacles, sensing and readouts.
+"""Layer 2: the physical world (pymunk): robots, payload, obstacles, sensing and readouts.
+
+May import: :mod:`hqp_env.common` only; never the controller.
 
 Build a :class:`World` from robot poses and obstacle descriptions, call :meth:`World.step`
 with (v, ω) commands every control period and :meth:`World.sense` for obstacle readings.

@@ -24,8 +24,9 @@ another process's).
 The handles (``Space._space``, ``Body._body``, ``Constraint._constraint``),
 the cffi library and ``pymunk.batch``'s C iterators are pymunk internals (the handles stable
 since pymunk 6; the batch fields and layouts used here are pymunk 7.4's);
-tests/world/test_world_chipmunk.py checks everything here against pymunk's public API, so an
-upgrade that changes them fails there first.
+tests/world/test_world_chipmunk.py checks everything here against pymunk's public API. A pymunk
+whose internals differ runs the world on the public-API path instead
+(:func:`hqp_env.world.drive_paths.compiled_path_error` says why).
 """
 
 from __future__ import annotations

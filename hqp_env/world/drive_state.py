@@ -24,16 +24,15 @@ import numpy as np
 from pymunk.batch import BodyFields
 
 from hqp_env.world.chipmunk import compiled_constraint_impulse, compiled_each_body
+from hqp_env.world.drive_layout import ROW
 
-__all__ = ["ROW", "STATE_FIELDS", "read_drive_state"]
+__all__ = ["STATE_FIELDS", "read_drive_state"]
 
 #: The fields of the records read, (θ, x, y, ẋ, ẏ, θ̇) in pymunk.batch's packing order.
 STATE_FIELDS = (
     BodyFields.ANGLE | BodyFields.POSITION | BodyFields.VELOCITY | BodyFields.ANGULAR_VELOCITY
 )
 
-ROW = 9
-"""Floats per robot in :func:`read_drive_state`'s table."""
 
 _SIGNATURE = numba.float64[::1](
     numba.float64[::1],

@@ -51,11 +51,10 @@ from typing import NamedTuple
 import numpy as np
 import pymunk
 
-from hqp_env.world.chipmunk import BodyBatch, address, handle
-from hqp_env.world.drive_state import ROW, STATE_FIELDS, read_drive_state
+from hqp_env.world.drive_layout import ROW
+from hqp_env.world.drive_paths import CompiledPath, PublicPath, physics_path
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
-from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS, run_substeps
 
 __all__ = ["GROOVE_HALF_LENGTH", "DriveState", "RobotSpec", "WheelDrive", "check_stiffness"]
 
@@ -214,28 +213,15 @@ class WheelDrive:
             self.shapes.append(shape)
             controls.append(control)
             wheel_limits.append(0.5 * spec.traction_limit * scale)
-        self._controls = controls  # keeps the C bodies behind the addresses alive
         # Per robot its ± wheel force limit F_max / 2, and the law's (k, b / 2, h).
-        self._wheel_limits = np.array(wheel_limits)
-        self._constants = np.array([spec.slip_stiffness, self._half_track, substep])
-        # Every body's records, one C call each (hqp_env.world.chipmunk): read before each
-        # substep, (f, τ) written back after it, and the state read after the period.
-        self._substep_records = BodyBatch(space, RECORD_FIELDS)
-        self._substep_loads = BodyBatch(space, LOAD_FIELDS)
-        self._state_records = BodyBatch(space, STATE_FIELDS)
-        # The records the compiled calls read and write: laid out at their first call and
-        # whenever bodies come in. Per robot: its body's index in the space's order, int64
-        # (n,); where its state record (θ, x, y, ẋ, ẏ, θ̇) starts, int64 (n,), and the
-        # carried body's. The control bodies' addresses, to set their angles.
-        self._substep_view = self._loads_view = self._state_view = np.empty(0)
-        self._robot_order = np.zeros(len(self.bodies), dtype=np.int64)
-        self._control_addresses = np.array(
-            [address(handle(control)) for control in controls], dtype=np.int64
-        )
-        self._state_offsets = np.zeros(len(self.bodies), dtype=np.int64)
-        self._carried: pymunk.Body | None = None
-        self._carried_at = -1
-        self._pins = np.zeros(0, dtype=np.int64)
+        limits = np.array(wheel_limits)
+        constants = np.array([spec.slip_stiffness, self._half_track, substep])
+        self.physics = physics_path()
+        """How the substeps run: ``"compiled"`` or ``"public"``
+        (:func:`~hqp_env.world.drive_paths.physics_path`)."""
+        path = CompiledPath if self.physics == "compiled" else PublicPath
+        self._path = path(space, self.bodies, controls, limits, constants)
+        self._carried = False
 
     def carry(self, body: pymunk.Body, pins: list[pymunk.Constraint]) -> None:
         """Read the pose of ``body`` and the forces of ``pins`` with every :meth:`state`.
@@ -244,33 +230,15 @@ class WheelDrive:
             body: a body of the space (the payload).
             pins: constraints of the space (the payload's pins).
         """
-        self._carried = body
-        self._pins = np.array([address(handle(pin)) for pin in pins], dtype=np.int64)
-        self._state_view = np.empty(0)  # lay the records out again, with the body's
-
-    def _lay_out_substep(self) -> None:
-        """Find the robots' records among the space's records now, size the loads'."""
-        batch = self._substep_records
-        self._substep_view = batch.read()
-        self._loads_view = self._substep_loads.read()
-        self._robot_order = np.array([batch.offset(body) // batch.stride for body in self.bodies])
-
-    def _lay_out_state(self) -> None:
-        """Find the robots' and the carried body's records among the space's records now."""
-        batch = self._state_records
-        self._state_view = batch.read()
-        self._state_offsets = np.array([batch.offset(body) for body in self.bodies])
-        self._carried_at = -1 if self._carried is None else batch.offset(self._carried)
+        self._path.carry(body, pins)
+        self._carried = True
 
     def advance(self, rim_speeds: np.ndarray, substeps: int) -> None:
         """Run physics substeps with the wheels' rim speeds.
 
         Before each substep every robot gets its wheel force and torque and its groove is
-        aligned, then the space steps by the substep h: one compiled call for the period
-        (:func:`~hqp_env.world.substeps.run_substeps`), which reads (θ, ẋ, ẏ, θ̇, f_x, f_y, τ)
-        of every body in the space and writes back (f_x, f_y, τ), with the robots' wheel
-        forces and torques, in one C call each per substep, and sets the control bodies'
-        angles θ̂.
+        aligned, then the space steps by the substep h (:mod:`hqp_env.world.drive_paths`:
+        one compiled call for the period, or pymunk's properties).
 
         Args:
             rim_speeds: the wheels' rim speeds ρ r ω (s_l, s_r) [m/s] per substep and robot,
@@ -281,57 +249,27 @@ class WheelDrive:
         Bodies may be added to the space between periods only (see :mod:`hqp_env.world.world`).
 
         Raises:
-            RuntimeError: if the space's bodies still do not match the records after they
-                were laid out again (an internal error).
+            RuntimeError: if the space's bodies changed during the substeps (an internal
+                error).
         """
-        done = self._run(rim_speeds, substeps)
-        if done == 0 and substeps > 0:  # bodies were added since the last period
-            self._lay_out_substep()
-            done = self._run(rim_speeds, substeps)
-        if done != substeps:
-            raise RuntimeError(
-                f"the space's bodies changed during physics substep {done}; the drive lets "
-                "bodies be added only between periods"
-            )
-
-    def _run(self, rim_speeds: np.ndarray, substeps: int) -> int:
-        batch, loads = self._substep_records, self._substep_loads
-        return run_substeps(
-            self._substep_view,
-            batch.count,
-            batch.addresses,
-            self._loads_view,
-            loads.count,
-            loads.addresses,
-            self._robot_order,
-            self._control_addresses,
-            self._wheel_limits,
-            rim_speeds,
-            self._constants,
-            substeps,
-        )
+        self._path.advance(rim_speeds, substeps)
 
     def state(self, rim_speeds: np.ndarray) -> DriveState:
         """The robot centres' poses, velocities and lateral slips, and the wheel slips.
 
-        With a carried body (:meth:`carry`), also its pose and its pins' forces; one
-        compiled call (:func:`~hqp_env.world.drive_state.read_drive_state`).
+        With a carried body (:meth:`carry`), also its pose and its pins' forces.
 
         Args:
             rim_speeds: the wheels' rim speeds (s_l, s_r) [m/s] now, C-contiguous float64,
                 (n, 2).
         """
-        table = self._read_state(rim_speeds)
-        if not table.size:  # bodies were added since the last state
-            self._lay_out_state()
-            table = self._read_state(rim_speeds)
         # numba's array does not own its memory, so numpy would let a view of it be made
         # writable again; a copy that owns its memory, read-only, makes every view read-only.
-        table = table.copy()
+        table = self._path.state_table(rim_speeds).copy()
         table.setflags(write=False)
         rows = len(self.bodies) * ROW
         robots = table[:rows].reshape(-1, ROW)
-        carried = self._carried is not None
+        carried = self._carried
         return DriveState(
             poses=robots[:, 0:3],
             velocities=robots[:, 3:6],
@@ -339,18 +277,4 @@ class WheelDrive:
             wheel_slip=robots[:, 7:9],
             carried_pose=table[rows : rows + 3] if carried else None,
             pin_forces=table[rows + 3 :] if carried else None,
-        )
-
-    def _read_state(self, rim_speeds: np.ndarray) -> np.ndarray:
-        batch = self._state_records
-        return read_drive_state(
-            self._state_view,
-            batch.count,
-            batch.addresses,
-            self._state_offsets,
-            self._carried_at,
-            self._pins,
-            rim_speeds,
-            self._half_track,
-            self._constants[2],
         )

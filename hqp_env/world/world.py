@@ -179,6 +179,14 @@ class World:
         return self._substeps
 
     @property
+    def physics(self) -> str:
+        """How the substeps run: ``"compiled"`` or ``"public"`` (pymunk's properties).
+
+        See :func:`~hqp_env.world.drive_paths.physics_path`.
+        """
+        return self._drive.physics
+
+    @property
     def time(self) -> float:
         """Simulated time [s]."""
         return self._readout.time

@@ -5,11 +5,18 @@ import math
 import numba
 import pymunk
 import pytest
-from pymunk.batch import BodyFields, get_body_layout
 
-from hqp_env.world import chipmunk
-from hqp_env.world.drive_state import STATE_FIELDS
-from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS
+from hqp_env.world.drive_paths import compiled_path_error
+
+NO_COMPILED_PATH = compiled_path_error()
+if NO_COMPILED_PATH is not None:  # another pymunk than 7.4: its public path alone runs
+    pytest.skip(f"no compiled path: {NO_COMPILED_PATH}", allow_module_level=True)
+
+from pymunk.batch import BodyFields, get_body_layout  # noqa: E402
+
+from hqp_env.world import chipmunk  # noqa: E402
+from hqp_env.world.drive_state import STATE_FIELDS  # noqa: E402
+from hqp_env.world.substeps import LOAD_FIELDS, RECORD_FIELDS  # noqa: E402
 
 
 def moving_pair() -> tuple[pymunk.Space, pymunk.Body, pymunk.PivotJoint, pymunk.Shape]:
