@@ -3,6 +3,7 @@
 import importlib
 import pickle
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +25,11 @@ PICKLE = Path(__file__).parent / "data" / "pickled_before_the_layout_move.pkl"
 def test_a_pickle_of_the_former_layout_loads_into_the_current_classes(monkeypatch):
     for old in MOVED:
         monkeypatch.delitem(sys.modules, old, raising=False)
-    with pytest.warns(DeprecationWarning, match="hqp_env.params is now hqp_env.common.params"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         objects = pickle.loads(PICKLE.read_bytes())
+    moved = {str(w.message).split()[0] for w in caught if w.category is DeprecationWarning}
+    assert {"hqp_env.params", "hqp_env.controller", "hqp_env.simulation"} <= moved
     assert type(objects["scenario"]) is Scenario and objects["scenario"].name == "sim2"
     assert objects["params"] == ControllerParams()
     record = objects["record"]
