@@ -94,14 +94,16 @@ class StepRows(NamedTuple):
 
         Sets without rows are left out; several sets are stacked into one (C, d).
         """
-        A, b = self.block(objective) if objective is not None else (None, None)
+        A, b = (None, None) if objective is None else self.block(objective)
         bounds = self.bounds
-        sets = [k for k in inequalities if bounds[k + 1] > bounds[k]]
-        if not sets:
+        if len(inequalities) == 1:  # one set, as in Table I: its rows as they are, if any
+            (k,) = inequalities
+            if bounds[k + 1] == bounds[k]:
+                return Level(A, b)
+            return Level(A, b, *self.block(k))
+        parts = [self.block(k) for k in inequalities if bounds[k + 1] > bounds[k]]
+        if not parts:
             return Level(A, b)
-        if len(sets) == 1:
-            return Level(A, b, *self.block(sets[0]))
-        parts = [self.block(k) for k in sets]
         return Level(A, b, np.vstack([C for C, _ in parts]), np.concatenate([d for _, d in parts]))
 
 
