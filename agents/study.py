@@ -13,7 +13,8 @@ The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter
 - on ``hqp_env/TransportMiscalibrated-v0``: residual PPO (5 seeds), gain-residual PPO
   (``gain_residual``: a residual proportional to the HQP's command, 5 seeds), safe-residual PPO
   (3 seeds) and plain PPO (``direct``, 3 seeds), and one residual policy shared by every
-  robot, trained with SB3 (``shared``, :mod:`agents.train_shared`, 3 seeds) and with RLlib
+  robot, trained with SB3 (``shared``, :mod:`agents.train_shared`, 3 seeds; ``shared_gain``,
+  the same in ``gain_residual`` mode, 3 seeds) and with RLlib
   (``rllib``, :mod:`agents.train_rllib`, 3 seeds at 100k team steps, in the RLlib venv of
   ``make rllib``);
 - on ``hqp_env/TransportRandomPlant-v0``: residual and gain-residual PPO (5 seeds each).
@@ -82,6 +83,7 @@ STUDY: dict[str, dict[str, int]] = {
         "safe_residual": 3,
         "direct": 3,
         "shared": 3,
+        "shared_gain": 3,
         "rllib": 3,
     },
     "hqp_env/TransportRandomPlant-v0": {"residual": 5, "gain_residual": 5},
@@ -113,11 +115,12 @@ METHODS = {
     "safe_residual": Method("agents.train_ppo", "safe_residual"),
     "direct": Method("agents.train_ppo", "direct"),
     "shared": Method("agents.train_shared", "residual"),
+    "shared_gain": Method("agents.train_shared", "gain_residual"),
     "rllib": Method("agents.train_rllib", "residual", rllib=True, timesteps=100_000),
 }
 """The methods: the centralised policies in their four action modes, and one residual
-policy shared by every robot, with SB3 and with RLlib (at 100k team steps: RLlib samples
-several times slower here)."""
+policy shared by every robot, with SB3 (additive and gain residual) and with RLlib (at 100k
+team steps: RLlib samples several times slower here)."""
 RLLIB_PYTHON = Path(".venv-rllib/bin/python")
 """The RLlib venv's interpreter (``make rllib``)."""
 RLLIB_CHECKPOINT = "checkpoint"
@@ -127,6 +130,7 @@ TRAINING_ORDER = (
     ("hqp_env/TransportRandomPlant-v0", "residual"),
     ("hqp_env/TransportMiscalibrated-v0", "gain_residual"),
     ("hqp_env/TransportRandomPlant-v0", "gain_residual"),
+    ("hqp_env/TransportMiscalibrated-v0", "shared_gain"),
     ("hqp_env/TransportMiscalibrated-v0", "safe_residual"),
     ("hqp_env/TransportMiscalibrated-v0", "direct"),
     ("hqp_env/TransportMiscalibrated-v0", "shared"),

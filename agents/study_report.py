@@ -28,6 +28,7 @@ _METHOD_NAMES = {
     "safe_residual": "safe-residual PPO",
     "direct": "plain PPO (direct)",
     "shared": "shared-policy PPO (SB3)",
+    "shared_gain": "shared-policy gain-residual PPO (SB3)",
     "rllib": "shared-policy PPO (RLlib)",
 }
 

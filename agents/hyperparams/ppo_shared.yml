@@ -27,6 +27,10 @@ default: &shared
     log_std_init: -2.0
     net_arch: [128, 128]
   action_modes:
+    gain_residual:
+      # u = u_hqp (1 + g a), as the centralised gain residual (see ppo.yml)
+      env_kwargs:
+        action_scale: [0.25, 0.25]
     direct:
       env_kwargs: {}
       zero_head: false
