@@ -3,6 +3,7 @@
 Usage::
 
     python -m agents.study train --jobs 2        # every missing seed, two runs side by side
+    python -m agents.study train --methods rllib # only the missing seeds of these methods
     python -m agents.study evaluate --episodes 50
     python -m agents.study report
     python -m agents.study all                   # the three in turn
@@ -17,7 +18,8 @@ The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter
   the same in ``gain_residual`` mode, 3 seeds) and with RLlib
   (``rllib``, :mod:`agents.train_rllib`, 3 seeds at 100k team steps, in the RLlib venv of
   ``make rllib``);
-- on ``hqp_env/TransportRandomPlant-v0``: residual and gain-residual PPO (5 seeds each).
+- on ``hqp_env/TransportRandomPlant-v0``: residual and gain-residual PPO (5 seeds each), and
+  gain-residual PPO at 1M steps (``gain_residual_1m``, 5 seeds).
 
 **train** runs the method's trainer (:data:`METHODS`) for every (task, method, seed) whose
 ``results/rl/<task>/<method>/seed<k>/model.zip`` (an RLlib run: ``checkpoint/``) is
@@ -86,7 +88,7 @@ STUDY: dict[str, dict[str, int]] = {
         "shared_gain": 3,
         "rllib": 3,
     },
-    "hqp_env/TransportRandomPlant-v0": {"residual": 5, "gain_residual": 5},
+    "hqp_env/TransportRandomPlant-v0": {"residual": 5, "gain_residual": 5, "gain_residual_1m": 5},
 }
 """Task → method → number of training seeds (0, 1, ...)."""
 
@@ -112,15 +114,17 @@ class Method:
 METHODS = {
     "residual": Method("agents.train_ppo", "residual"),
     "gain_residual": Method("agents.train_ppo", "gain_residual"),
+    "gain_residual_1m": Method("agents.train_ppo", "gain_residual", timesteps=1_000_000),
     "safe_residual": Method("agents.train_ppo", "safe_residual"),
     "direct": Method("agents.train_ppo", "direct"),
     "shared": Method("agents.train_shared", "residual"),
     "shared_gain": Method("agents.train_shared", "gain_residual"),
     "rllib": Method("agents.train_rllib", "residual", rllib=True, timesteps=100_000),
 }
-"""The methods: the centralised policies in their four action modes, and one residual
-policy shared by every robot, with SB3 (additive and gain residual) and with RLlib (at 100k
-team steps: RLlib samples several times slower here)."""
+"""The methods: the centralised policies in their four action modes (the gain residual also
+at 1M steps, ``gain_residual_1m``: its random-plant curves were still falling at the YAML's
+300k), and one residual policy shared by every robot, with SB3 (additive and gain residual)
+and with RLlib (at 100k team steps: RLlib samples several times slower here)."""
 RLLIB_PYTHON = Path(".venv-rllib/bin/python")
 """The RLlib venv's interpreter (``make rllib``)."""
 RLLIB_CHECKPOINT = "checkpoint"
@@ -135,6 +139,7 @@ TRAINING_ORDER = (
     ("hqp_env/TransportMiscalibrated-v0", "direct"),
     ("hqp_env/TransportMiscalibrated-v0", "shared"),
     ("hqp_env/TransportMiscalibrated-v0", "rllib"),
+    ("hqp_env/TransportRandomPlant-v0", "gain_residual_1m"),
 )
 """The order the groups are trained in: the residual policies first."""
 EVAL_FREQ = 25_000
@@ -190,9 +195,12 @@ def study_runs() -> list[StudyRun]:
     return sorted(runs, key=lambda run: (TRAINING_ORDER.index((run.env_id, run.method)), run.seed))
 
 
-def missing_runs() -> list[StudyRun]:
-    """The runs whose final model is not in the results folder yet."""
-    return [run for run in study_runs() if not run.policy.exists()]
+def missing_runs(methods: Sequence[str] | None = None) -> list[StudyRun]:
+    """The runs whose final model is not in the results folder yet (of ``methods``: all)."""
+    runs = study_runs()
+    if methods is not None:
+        runs = [run for run in runs if run.method in methods]
+    return [run for run in runs if not run.policy.exists()]
 
 
 def _command(run: StudyRun, timesteps: int | None) -> list[str]:
@@ -227,12 +235,14 @@ def _finished(run: StudyRun) -> bool:
     return (run.logs / name).exists()
 
 
-def train(jobs: int, timesteps: int | None = None) -> list[StudyRun]:
-    """Train every missing run, ``jobs`` at a time; return those that failed.
+def train(
+    jobs: int, timesteps: int | None = None, methods: Sequence[str] | None = None
+) -> list[StudyRun]:
+    """Train every missing run (of ``methods``: all), ``jobs`` at a time; return those that failed.
 
     Each run's stdout and stderr go to ``runs/study/<task>/<method>/seed<k>.log``.
     """
-    pending = missing_runs()
+    pending = missing_runs(methods)
     if any(METHODS[run.method].rllib for run in pending) and not RLLIB_PYTHON.is_file():
         raise FileNotFoundError(
             f"the RLlib runs need {RLLIB_PYTHON}: build the RLlib venv with `make rllib`"
@@ -391,6 +401,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--timesteps", type=int, help="training steps per run (default: the YAML's budget)"
     )
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        metavar="METHOD",
+        help=f"train only these methods' missing seeds, of {', '.join(METHODS)} (default: all)",
+    )
     return parser
 
 
@@ -405,9 +421,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             check_count(args.timesteps, "--timesteps", 1)
     except ValueError as error:
         parser.error(str(error))
+    unknown = sorted(set(args.methods or ()) - set(METHODS))
+    if unknown:
+        parser.error(
+            f"--methods: unknown {', '.join(unknown)}; the methods are {', '.join(METHODS)}"
+        )
     failed: list[StudyRun] = []
     if args.stage in ("train", "all"):
-        failed = train(jobs, args.timesteps)
+        failed = train(jobs, args.timesteps, args.methods)
     if args.stage in ("evaluate", "all"):
         evaluate(episodes)
     if args.stage in ("report", "all"):

@@ -25,6 +25,7 @@ _REPS = 20_000
 _METHOD_NAMES = {
     "residual": "residual PPO",
     "gain_residual": "gain-residual PPO",
+    "gain_residual_1m": "gain-residual PPO, 1M steps",
     "safe_residual": "safe-residual PPO",
     "direct": "plain PPO (direct)",
     "shared": "shared-policy PPO (SB3)",

@@ -48,3 +48,22 @@ def test_rllib_runs_need_the_rllib_venv(tmp_path, monkeypatch):
     monkeypatch.setattr(study, "RLLIB_PYTHON", Path(tmp_path / "no-venv" / "python"))
     with pytest.raises(FileNotFoundError, match="make rllib"):
         study.train(jobs=1)
+
+
+def test_train_can_be_limited_to_some_methods(tmp_path, monkeypatch):
+    monkeypatch.setattr(study, "RESULTS", tmp_path)
+    chosen = study.missing_runs(["gain_residual_1m", "rllib"])
+    assert {run.method for run in chosen} == {"gain_residual_1m", "rllib"}
+    assert len(chosen) == sum(
+        study.STUDY[t].get(m, 0) for t in study.STUDY for m in ("gain_residual_1m", "rllib")
+    )
+    long_run = next(run for run in chosen if run.method == "gain_residual_1m")
+    command = study._command(long_run, None)
+    assert command[command.index("--timesteps") + 1] == "1000000"
+    assert command[command.index("--action-mode") + 1] == "gain_residual"
+
+
+def test_an_unknown_method_is_a_clear_error(capsys):
+    with pytest.raises(SystemExit):
+        study.main(["train", "--methods", "gain_residual", "no_such_method"])
+    assert "--methods: unknown no_such_method" in capsys.readouterr().err
