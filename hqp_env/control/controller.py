@@ -141,8 +141,7 @@ class TransportController(TeamController):
         """
         rows = self.tasks.rows(poses, goal, individual, team)
         stage = self.stages.update(rows.error_norm)
-        levels = tuple(rows.level(*plan) for plan in self._plans[stage])
-        return self._solved(levels, rows.error_norm)
+        return self._solved(rows.levels(self._plans[stage]), rows.error_norm)
 
     def track(self, output: ControlOutput, reference: np.ndarray) -> ControlOutput:
         """The command closest to ``reference`` that keeps the step's higher levels' optima.

@@ -36,7 +36,7 @@ from hqp_env.control.tasks import FormationTask, NavigationTask, wheel_limit_con
 from hqp_env.control.tasks.obstacles import check_team, invalid_owners, owner_indices
 from hqp_env.hqp import Level
 
-__all__ = ["BLOCKS", "StepRows", "TeamController", "TeamState", "TeamTasks"]
+__all__ = ["BLOCKS", "LevelBlocks", "StepRows", "TeamController", "TeamState", "TeamTasks"]
 
 Edges = Literal["complete", "minimal"] | Sequence[Sequence[int]]
 
@@ -67,6 +67,11 @@ BLOCKS = ("formation", "individual", "navigation", "team")
 """The blocks of :class:`StepRows`, in their order: two objectives (A, b), two sets (C, d)."""
 
 
+LevelBlocks = tuple[int | None, tuple[int, ...]]
+"""A level as blocks of :class:`StepRows`: its objective's index in :data:`BLOCKS` (or None)
+and its inequality sets' indices."""
+
+
 class StepRows(NamedTuple):
     """Every task's rows at one state (:meth:`TeamTasks.rows`), block after block.
 
@@ -84,27 +89,38 @@ class StepRows(NamedTuple):
     targets: np.ndarray
     bounds: tuple[int, int, int, int, int]
 
-    def block(self, index: int) -> tuple[np.ndarray, np.ndarray]:
-        """Block ``index`` of :data:`BLOCKS`: (matrix, vector), views of the stacked rows."""
-        start, end = self.bounds[index], self.bounds[index + 1]
-        return self.rows[start:end], self.targets[start:end]
+    def levels(self, plan: Sequence[LevelBlocks]) -> tuple[Level, ...]:
+        """The levels of ``plan``: per level, its objective block (or None) and inequality blocks.
 
-    def level(self, objective: int | None, inequalities: tuple[int, ...]) -> Level:
-        """The level of an objective block (or None) and inequality blocks (in that order).
-
-        Sets without rows are left out; several sets are stacked into one (C, d).
+        The arrays are views of the stacked rows. Sets without rows are left out; several sets
+        are stacked into one (C, d).
         """
-        A, b = (None, None) if objective is None else self.block(objective)
-        bounds = self.bounds
-        if len(inequalities) == 1:  # one set, as in Table I: its rows as they are, if any
-            (k,) = inequalities
-            if bounds[k + 1] == bounds[k]:
-                return Level(A, b)
-            return Level(A, b, *self.block(k))
-        parts = [self.block(k) for k in inequalities if bounds[k + 1] > bounds[k]]
-        if not parts:
-            return Level(A, b)
-        return Level(A, b, np.vstack([C for C, _ in parts]), np.concatenate([d for _, d in parts]))
+        rows, targets, bounds = self.rows, self.targets, self.bounds
+        levels = []
+        for objective, inequalities in plan:
+            A = b = C = d = None
+            if objective is not None:
+                start, end = bounds[objective], bounds[objective + 1]
+                A, b = rows[start:end], targets[start:end]
+            if len(inequalities) == 1:  # one set, as in Table I: its rows as they are, if any
+                start, end = bounds[inequalities[0]], bounds[inequalities[0] + 1]
+                if end > start:
+                    C, d = rows[start:end], targets[start:end]
+            elif inequalities:
+                C, d = self._stacked_sets(inequalities)
+            levels.append(Level(A, b, C, d))
+        return tuple(levels)
+
+    def _stacked_sets(
+        self, inequalities: tuple[int, ...]
+    ) -> tuple[np.ndarray, np.ndarray] | tuple[None, None]:
+        """The rows of several inequality sets in one (C, d); (None, None) if none has rows."""
+        spans = [(self.bounds[k], self.bounds[k + 1]) for k in inequalities]
+        spans = [(start, end) for start, end in spans if end > start]
+        if not spans:
+            return None, None
+        C = np.vstack([self.rows[start:end] for start, end in spans])
+        return C, np.concatenate([self.targets[start:end] for start, end in spans])
 
 
 class TeamTasks:

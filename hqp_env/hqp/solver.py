@@ -180,15 +180,24 @@ class HQPSolver:
             levels, n_x = tuple(levels), _variable_count(levels, G)
         # The flattened problem in the order of kernel.views (the A's, the b's, the C's with G
         # first, the d's with h first), and its shape: each level's rows of A and of C.
-        objectives = [(A, b) for A, b, _, _ in levels if A is not None]
-        inequalities = [(C, d) for _, _, C, d in levels if C is not None]
-        if G is not None:
-            inequalities.insert(0, (G, h))
-        problem = [A.ravel() for A, _ in objectives] + [b for _, b in objectives]
-        problem += [C.ravel() for C, _ in inequalities] + [d for _, d in inequalities]
-        shape = [n_x, 0 if G is None else G.shape[0]]
-        for A, _, C, _ in levels:
-            shape += (None if A is None else A.shape[0], None if C is None else C.shape[0])
+        matrices: list[np.ndarray] = []
+        targets: list[np.ndarray] = []
+        constraints, bounds = ([], []) if G is None else ([G.ravel()], [h])
+        shape: list[int | None] = [n_x, 0 if G is None else G.shape[0]]
+        for A, b, C, d in levels:
+            if A is None:
+                shape.append(None)
+            else:
+                shape.append(A.shape[0])
+                matrices.append(A.ravel())
+                targets.append(b)
+            if C is None:
+                shape.append(None)
+            else:
+                shape.append(C.shape[0])
+                constraints.append(C.ravel())
+                bounds.append(d)
+        problem = matrices + targets + constraints + bounds
         return self._solve_loaded(tuple(shape), levels, problem, G, h)
 
     def _solve_loaded(
