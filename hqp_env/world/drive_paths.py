@@ -23,12 +23,19 @@ from __future__ import annotations
 import functools
 import math
 import os
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 import pymunk
 
-__all__ = ["PHYSICS_VARIABLE", "CompiledPath", "PublicPath", "compiled_path_error", "physics_path"]
+__all__ = [
+    "PHYSICS_VARIABLE",
+    "CompiledPath",
+    "DrivePath",
+    "PublicPath",
+    "compiled_path_error",
+    "physics_path",
+]
 
 PHYSICS_VARIABLE = "HQP_ENV_PHYSICS"
 """The environment variable that chooses the path: ``compiled`` or ``public``."""
@@ -91,15 +98,32 @@ def physics_path() -> Literal["compiled", "public"]:
     return "compiled" if asked != "public" and error is None else "public"
 
 
+class DrivePath(Protocol):
+    """What both paths do.
+
+    Each is built as ``Path(space, bodies, controls, limits, constants)``:
+
+    - space: the space the bodies are in;
+    - bodies: the robots' bodies;
+    - controls: each robot's kinematic control body (its groove's);
+    - limits: per robot, F_max / 2 [N], (n,);
+    - constants: (k [N s/m], b / 2 [m], h [s]).
+    """
+
+    def carry(self, body: pymunk.Body, pins: list[pymunk.Constraint]) -> None:
+        """Read the pose of ``body`` and the forces of ``pins`` with every state."""
+
+    def advance(self, rim_speeds: np.ndarray, substeps: int) -> None:
+        """Run ``substeps`` substeps with the rim speeds (s_l, s_r) [m/s], (k or 1, n, 2)."""
+
+    def state_table(self, rim_speeds: np.ndarray) -> np.ndarray:
+        """The robots' rows, the carried pose and the pin forces, flat (module docstring)."""
+
+
 class PublicPath:
     """The drive's substeps and state through pymunk's public API (module docstring).
 
-    Args:
-        space: the space the bodies are in.
-        bodies: the robots' bodies.
-        controls: each robot's kinematic control body (its groove's).
-        limits: per robot, F_max / 2 [N], (n,).
-        constants: (k [N s/m], b / 2 [m], h [s]).
+    Built as every :class:`DrivePath` is.
     """
 
     def __init__(
@@ -179,14 +203,8 @@ class CompiledPath:
     Every body's records are read and written in one C call each
     (:class:`~hqp_env.world.chipmunk.BodyBatch`): read before each substep, (f, τ) written
     back after it, and the state read after the period. They are laid out at the first call
-    and again whenever bodies come in (the payload, at mounting).
-
-    Args:
-        space: the space the bodies are in.
-        bodies: the robots' bodies.
-        controls: each robot's kinematic control body (its groove's).
-        limits: per robot, F_max / 2 [N], (n,).
-        constants: (k [N s/m], b / 2 [m], h [s]).
+    and again whenever bodies come in (the payload, at mounting). Built as every
+    :class:`DrivePath` is.
     """
 
     def __init__(

@@ -52,7 +52,7 @@ import numpy as np
 import pymunk
 
 from hqp_env.world.drive_layout import ROW
-from hqp_env.world.drive_paths import CompiledPath, PublicPath, physics_path
+from hqp_env.world.drive_paths import CompiledPath, DrivePath, PublicPath, physics_path
 from hqp_env.world.layers import ROBOT_FILTER, Layer
 from hqp_env.world.specs import check_spec_fields
 
@@ -220,7 +220,7 @@ class WheelDrive:
         """How the substeps run: ``"compiled"`` or ``"public"``
         (:func:`~hqp_env.world.drive_paths.physics_path`)."""
         path = CompiledPath if self.physics == "compiled" else PublicPath
-        self._path = path(space, self.bodies, controls, limits, constants)
+        self._path: DrivePath = path(space, self.bodies, controls, limits, constants)
         self._carried = False
 
     def carry(self, body: pymunk.Body, pins: list[pymunk.Constraint]) -> None:
