@@ -46,6 +46,7 @@ validation pin force against env steps, with its 95 % band).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -68,6 +69,7 @@ __all__ = [
     "StudyRun",
     "main",
     "missing_runs",
+    "policy_digest",
     "study_runs",
 ]
 
@@ -280,19 +282,38 @@ def train(
     return failed
 
 
-def _up_to_date(summary: Path, episodes: int, source: Path | None = None) -> bool:
-    """Whether ``summary`` exists, holds ``episodes`` test episodes and is newer than ``source``."""
+def policy_digest(policy: Path) -> str:
+    """SHA-256 of a policy: a ``model.zip``'s bytes, or an RLlib checkpoint folder's files.
+
+    A folder's digest covers each file's path within it and its bytes, in sorted order.
+    """
+    digest = hashlib.sha256()
+    files = sorted(p for p in policy.rglob("*") if p.is_file()) if policy.is_dir() else [policy]
+    for path in files:
+        if policy.is_dir():
+            digest.update(path.relative_to(policy).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _up_to_date(summary: Path, episodes: int, policy: Path | None = None) -> bool:
+    """Whether ``summary`` exists, holds ``episodes`` test episodes and is of ``policy``.
+
+    A run's summary records its policy's :func:`policy_digest`, so a retrained policy is
+    evaluated again, and a fresh clone (whatever its files' times) evaluates nothing twice.
+    """
     if not summary.is_file():
         return False
-    if source is not None and summary.stat().st_mtime < source.stat().st_mtime:
+    record = json.loads(summary.read_text())
+    if policy is not None and record.get("policy_sha256") != policy_digest(policy):
         return False
-    return json.loads(summary.read_text()).get("episodes") == episodes
+    return record.get("episodes") == episodes
 
 
 def evaluate(episodes: int) -> None:
     """Evaluate every committed policy and, once per task, the HQP and the oracle.
 
-    A summary already written for the same episode count (and newer than its model) is kept.
+    A summary already written for the same episode count and policy is kept.
     """
     from agents.envs import make_env
     from agents.episodes import run_episodes, summarise, zero_policy
@@ -326,8 +347,9 @@ def evaluate(episodes: int) -> None:
         (RESULTS / task / "references.json").write_text(json.dumps(record, indent=2) + "\n")
         print(f"{task}: HQP and oracle on {episodes} test episodes", flush=True)
     for run in study_runs():
-        stamp = run.policy / "rllib_checkpoint.json" if METHODS[run.method].rllib else run.policy
-        if not run.policy.exists() or _up_to_date(run.results / "summary.json", episodes, stamp):
+        if not run.policy.exists() or _up_to_date(
+            run.results / "summary.json", episodes, run.policy
+        ):
             continue
         if METHODS[run.method].rllib:
             summary = _rllib_summary(run, episodes)
@@ -387,6 +409,7 @@ def _summary_record(
         "timesteps": timesteps,
         "episodes": episodes,
         "test_seed": TEST_SEED,
+        "policy_sha256": policy_digest(run.policy),
         "metrics": asdict(summarise(policy_runs)),
         "episode_mean_pin_forces": [e.mean_pin_force for e in policy_runs],
     }

@@ -1,5 +1,7 @@
 """The study's plan: which runs it has, the command each trains with, what counts as done."""
 
+import json
+import os
 import sys
 from pathlib import Path
 
@@ -67,3 +69,28 @@ def test_an_unknown_method_is_a_clear_error(capsys):
     with pytest.raises(SystemExit):
         study.main(["train", "--methods", "gain_residual", "no_such_method"])
     assert "--methods: unknown no_such_method" in capsys.readouterr().err
+
+
+def test_a_summary_is_kept_while_its_policy_is_the_same_whatever_the_file_times(tmp_path):
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"weights")
+    summary = tmp_path / "summary.json"
+    record = {"episodes": 50, "policy_sha256": study.policy_digest(model)}
+    summary.write_text(json.dumps(record))
+    os.utime(summary, (0, 0))  # older than the model, as a fresh clone may leave it
+    assert study._up_to_date(summary, 50, model)
+    assert not study._up_to_date(summary, 20, model)
+    model.write_bytes(b"retrained")
+    assert not study._up_to_date(summary, 50, model)
+
+
+def test_a_checkpoint_folder_digest_sees_every_file_and_its_name(tmp_path):
+    folder = tmp_path / "checkpoint"
+    (folder / "learner").mkdir(parents=True)
+    (folder / "learner" / "state.pkl").write_bytes(b"a")
+    (folder / "config.json").write_bytes(b"{}")
+    first = study.policy_digest(folder)
+    (folder / "learner" / "state.pkl").write_bytes(b"b")
+    second = study.policy_digest(folder)
+    (folder / "learner" / "state.pkl").rename(folder / "learner" / "other.pkl")
+    assert len({first, second, study.policy_digest(folder)}) == 3
