@@ -41,8 +41,11 @@ def polygon(n: int, radius: float) -> np.ndarray:
     return radius * np.column_stack((np.cos(angles), np.sin(angles)))
 
 
-def measure(n: int, edges: str) -> dict[str, float]:
-    """Run STEPS control steps; return median times [s] and the closed-form share."""
+def mission(n: int, edges: str) -> tuple[TransportController, KinematicSimulator, np.ndarray]:
+    """The benchmark's run: n robots carrying towards a goal 10 m away past two obstacles.
+
+    Returns the controller (in S2), the kinematic simulator and the goal (x, y, ψ).
+    """
     shape = polygon(n, radius=max(1.4, 0.45 * n / np.pi))
     weights = np.zeros(n)
     weights[0] = 1.0
@@ -53,7 +56,14 @@ def measure(n: int, edges: str) -> dict[str, float]:
     simulator = KinematicSimulator(
         poses, [[6.0, reach + 0.5], [12.0, -reach - 0.5]], [0.5, 0.5], dt=0.05
     )
-    goal = np.array([10.0, 0.0, 0.5])
+    return controller, simulator, np.array([10.0, 0.0, 0.5])
+
+
+def measure(n: int, edges: str) -> dict[str, float]:
+    """Run STEPS control steps; return median times [s] and the closed-form share."""
+    controller, simulator, goal = mission(n, edges)
+    l = controller.params.offset_length
+    reach = controller.team_safety_distance
     backend = controller.solver.backend
     closed, with_piqp, piqp_inside = [], [], []
     solve_times: list[float] = []

@@ -49,10 +49,10 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from control_step import mission  # noqa: E402 (benchmarks/, the script's folder)
 
 from hqp_env import Stage, TransportController  # noqa: E402
 from hqp_env.hqp import HQPSolver, Level  # noqa: E402
-from hqp_env.sim.kinematic_sim import KinematicSimulator  # noqa: E402
 
 STEPS = 400
 REPEATS = 5
@@ -114,31 +114,21 @@ def largest_violation(
     return max(0.0, float(np.max(np.concatenate(excess))))
 
 
-def best_time(function, *args) -> float:
-    """The best of :data:`REPEATS` calls [s]."""
+def best_time(function, *args) -> tuple[float, object]:
+    """The best time [s] of :data:`REPEATS` calls, and the last call's result."""
     best = np.inf
     for _ in range(REPEATS):
         start = time.perf_counter()
-        function(*args)
+        result = function(*args)
         best = min(best, time.perf_counter() - start)
-    return best
+    return best, result
 
 
 def measure(peer: type) -> dict[str, list[float]]:
     """Run the benchmark's mission; per step the three times [s], piqp's use and the gap."""
-    n = 4
-    angles = 2.0 * np.pi * np.arange(n) / n
-    shape = 1.4 * np.column_stack((np.cos(angles), np.sin(angles)))
-    weights = np.zeros(n)
-    weights[0] = 1.0
-    controller = TransportController(shape, weights, stage=Stage.CARRYING)
+    controller, simulator, goal = mission(4, "complete")
     offset = controller.params.offset_length
-    poses = np.column_stack((shape[:, 0] - offset, shape[:, 1], np.zeros(n)))
     reach = controller.team_safety_distance
-    simulator = KinematicSimulator(
-        poses, [[6.0, reach + 0.5], [12.0, -reach - 0.5]], [0.5, 0.5], dt=0.05
-    )
-    goal = np.array([10.0, 0.0, 0.5])
     G, h = controller.wheel_limits
     solver, hqp = HQPSolver(), peer()
     backend = controller.solver.backend
@@ -151,12 +141,12 @@ def measure(peer: type) -> dict[str, list[float]]:
         count = backend.solve_count
         output = controller.step(*state)
         record["qp"].append(float(backend.solve_count > count))
-        record["step"].append(best_time(repeated_step, controller, stage, state))
+        record["step"].append(best_time(repeated_step, controller, stage, state)[0])
         levels = output.levels
-        record["solve"].append(best_time(solver.solve, levels, G, h))
+        record["solve"].append(best_time(solver.solve, levels, G, h)[0])
         stack = peer_stack(levels, G, h)
-        record["peer"].append(best_time(peer_solve, hqp, stack))
-        x_peer = peer_solve(hqp, stack)
+        seconds, x_peer = best_time(peer_solve, hqp, stack)
+        record["peer"].append(seconds)
         x = output.commands.ravel()
         record["gap"].append(float(np.max(np.abs(x_peer - x))))
         record["violation"].append(largest_violation(levels, G, h, x))
@@ -175,7 +165,8 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"{'steps':>12} {'count':>6} {'control step':>13} {'our HQP':>8} {'peer':>8} {'ratio':>6}"
     )
-    for name, mask in (("all", np.ones_like(qp)), ("closed form", ~qp), ("with piqp", qp)):
+    kinds = (("all", np.ones_like(qp)), ("closed-form", ~qp), ("piqp", qp))
+    for name, mask in kinds:
         if not mask.any():
             continue
         step, ours, theirs = (
@@ -186,11 +177,11 @@ def main(argv: list[str] | None = None) -> None:
             f"{theirs * 1e6:>8.1f} {step / theirs:>6.2f}"
         )
     gap = np.array(record["gap"])
+    gaps = [f"{gap[mask].max():.1e} on {name} steps" for name, mask in kinds[1:] if mask.any()]
     print("ratio: control step / the peer's solve of the same stack")
     print(
-        f"largest |u - u_peer|: {gap[~qp].max():.1e} on closed-form steps, {gap[qp].max():.1e} on "
-        f"piqp steps; largest inequality violation: ours {max(record['violation']):.1e}, "
-        f"the peer's {max(record['peer_violation']):.1e}"
+        f"largest |u - u_peer|: {', '.join(gaps)}; largest inequality violation: ours "
+        f"{max(record['violation']):.1e}, the peer's {max(record['peer_violation']):.1e}"
     )
 
 

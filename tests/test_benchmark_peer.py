@@ -9,7 +9,9 @@ import pytest
 
 from hqp_env.hqp import Level
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "peer_hqp.py"
+_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+_PATH = _BENCHMARKS / "peer_hqp.py"
+sys.path.insert(0, str(_BENCHMARKS))  # it imports control_step's mission, as when run
 _SPEC = importlib.util.spec_from_file_location("peer_hqp", _PATH)
 peer_hqp = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(peer_hqp)
