@@ -19,7 +19,8 @@ The study (:data:`STUDY`) trains, at the same budget per run (the hyperparameter
   (``rllib``, :mod:`agents.train_rllib`, 3 seeds at 100k team steps, in the RLlib venv of
   ``make rllib``);
 - on ``hqp_env/TransportRandomPlant-v0``: residual and gain-residual PPO (5 seeds each), and
-  gain-residual PPO at 1M steps (``gain_residual_1m``, 5 seeds).
+  gain-residual PPO at 1M steps (``gain_residual_1m``, 5 seeds), and gain-residual PPO at
+  500k steps trained with ``pin_force_weight=3`` (``gain_residual_pin3``, 5 seeds).
 
 **train** runs the method's trainer (:data:`METHODS`) for every (task, method, seed) whose
 ``results/rl/<task>/<method>/seed<k>/model.zip`` (an RLlib run: ``checkpoint/``) is
@@ -90,7 +91,12 @@ STUDY: dict[str, dict[str, int]] = {
         "shared_gain": 3,
         "rllib": 3,
     },
-    "hqp_env/TransportRandomPlant-v0": {"residual": 5, "gain_residual": 5, "gain_residual_1m": 5},
+    "hqp_env/TransportRandomPlant-v0": {
+        "residual": 5,
+        "gain_residual": 5,
+        "gain_residual_1m": 5,
+        "gain_residual_pin3": 5,
+    },
 }
 """Task → method → number of training seeds (0, 1, ...)."""
 
@@ -105,18 +111,24 @@ class Method:
         rllib: it runs in the RLlib venv (:data:`RLLIB_PYTHON`), its policy a checkpoint
             folder.
         timesteps: its budget in team steps; ``None``: its hyperparameter file's.
+        env_kwargs: ``key=value`` env keywords passed as ``--env-kwarg``, over the
+            hyperparameter file's.
     """
 
     module: str
     action_mode: str
     rllib: bool = False
     timesteps: int | None = None
+    env_kwargs: tuple[str, ...] = ()
 
 
 METHODS = {
     "residual": Method("agents.train_ppo", "residual"),
     "gain_residual": Method("agents.train_ppo", "gain_residual"),
     "gain_residual_1m": Method("agents.train_ppo", "gain_residual", timesteps=1_000_000),
+    "gain_residual_pin3": Method(
+        "agents.train_ppo", "gain_residual", timesteps=500_000, env_kwargs=("pin_force_weight=3",)
+    ),
     "safe_residual": Method("agents.train_ppo", "safe_residual"),
     "direct": Method("agents.train_ppo", "direct"),
     "shared": Method("agents.train_shared", "residual"),
@@ -125,8 +137,10 @@ METHODS = {
 }
 """The methods: the centralised policies in their four action modes (the gain residual also
 at 1M steps, ``gain_residual_1m``: its random-plant curves were still falling at the YAML's
-300k), and one residual policy shared by every robot, with SB3 (additive and gain residual)
-and with RLlib (at 100k team steps: RLlib samples several times slower here)."""
+300k; and at 500k steps trained with three times the pin-force weight, ``gain_residual_pin3``:
+the same physical metrics judge it), and one residual policy shared by every robot, with SB3
+(additive and gain residual) and with RLlib (at 100k team steps: RLlib samples several times
+slower here)."""
 RLLIB_PYTHON = Path(".venv-rllib/bin/python")
 """The RLlib venv's interpreter (``make rllib``)."""
 RLLIB_CHECKPOINT = "checkpoint"
@@ -142,6 +156,7 @@ TRAINING_ORDER = (
     ("hqp_env/TransportMiscalibrated-v0", "shared"),
     ("hqp_env/TransportMiscalibrated-v0", "rllib"),
     ("hqp_env/TransportRandomPlant-v0", "gain_residual_1m"),
+    ("hqp_env/TransportRandomPlant-v0", "gain_residual_pin3"),
 )
 """The order the groups are trained in: the residual policies first."""
 EVAL_FREQ = 25_000
@@ -217,6 +232,8 @@ def _command(run: StudyRun, timesteps: int | None) -> list[str]:
     budget = timesteps if timesteps is not None else method.timesteps
     if budget is not None:
         command += ["--timesteps", str(budget)]
+    for item in method.env_kwargs:
+        command += ["--env-kwarg", item]
     return command
 
 

@@ -26,6 +26,7 @@ _METHOD_NAMES = {
     "residual": "residual PPO",
     "gain_residual": "gain-residual PPO",
     "gain_residual_1m": "gain-residual PPO, 1M steps",
+    "gain_residual_pin3": "gain-residual PPO, pin weight 3, 500k steps",
     "safe_residual": "safe-residual PPO",
     "direct": "plain PPO (direct)",
     "shared": "shared-policy PPO (SB3)",

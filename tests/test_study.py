@@ -63,6 +63,15 @@ def test_train_can_be_limited_to_some_methods(tmp_path, monkeypatch):
     command = study._command(long_run, None)
     assert command[command.index("--timesteps") + 1] == "1000000"
     assert command[command.index("--action-mode") + 1] == "gain_residual"
+    assert "--env-kwarg" not in command
+
+
+def test_a_method_passes_its_env_keywords_to_the_trainer(tmp_path, monkeypatch):
+    monkeypatch.setattr(study, "RESULTS", tmp_path)
+    run = study.missing_runs(["gain_residual_pin3"])[0]
+    command = study._command(run, None)
+    assert command[command.index("--env-kwarg") + 1] == "pin_force_weight=3"
+    assert command[command.index("--timesteps") + 1] == "500000"
 
 
 def test_an_unknown_method_is_a_clear_error(capsys):

@@ -126,6 +126,9 @@ class EpisodeConfig:
         history: H >= 0, the past control periods of every robot's action, command and
             achieved motion added to its observation (:mod:`hqp_env.envs.history`), what a
             policy needs to identify an unknown plant online; 0 (default) adds none.
+        radius_estimate: add every robot's running least-squares estimate of its
+            wheel-radius ratio over the episode so far, computed from the history's own
+            quantities (:mod:`hqp_env.envs.radius_estimate`); off by default.
         privileged: add every robot's true plant (wheel-radius ratio, actuator lag,
             traction) to its observation, for an upper bound or a teacher; off by default.
     """
@@ -140,6 +143,7 @@ class EpisodeConfig:
     terminate_on_collision: bool = True
     planner: bool = False
     history: int = 0
+    radius_estimate: bool = False
     privileged: bool = False
 
     def __post_init__(self) -> None:
@@ -169,7 +173,7 @@ class EpisodeConfig:
             object.__setattr__(self, "time_limit", limit)
         formation_limit = check_positive(self.formation_limit, "formation_limit", unit="m")
         object.__setattr__(self, "formation_limit", formation_limit)
-        for name in ("terminate_on_collision", "planner", "privileged"):
+        for name in ("terminate_on_collision", "planner", "radius_estimate", "privileged"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 

@@ -38,6 +38,7 @@ from hqp_env.envs.actions import DEFAULT_GAIN, RESIDUAL_FRACTION, ActionMap, lar
 from hqp_env.envs.config import ACTION_MODES, EpisodeConfig, PlantOptions, check_for_params
 from hqp_env.envs.history import HISTORY_FEATURES, PLANT_FEATURES, RobotHistory, plant_features
 from hqp_env.envs.observation import FeatureBuilder, Features
+from hqp_env.envs.radius_estimate import ESTIMATE_FEATURES, RadiusEstimate
 from hqp_env.envs.reward import (
     RewardWeights,
     mean_pin_force,
@@ -118,13 +119,19 @@ class TransportCore:
         self._lowest_error = math.inf
         self._distance = 0.0
         self._history = RobotHistory(self.n, episode.history, largest_speeds(self.source.params))
+        self._radius_estimate = (
+            RadiusEstimate(self.n, self.source.params.track_width)
+            if episode.radius_estimate
+            else None
+        )
         self._plant: np.ndarray | None = None
 
     @property
     def extra_width(self) -> int:
-        """Numbers added to every robot's observation: 8 per past period, 3 if privileged."""
+        """Numbers added to every robot's observation: 8 per period, 1 estimate, 3 privileged."""
+        estimate = ESTIMATE_FEATURES if self.episode.radius_estimate else 0
         privileged = PLANT_FEATURES if self.episode.privileged else 0
-        return HISTORY_FEATURES * self.episode.history + privileged
+        return HISTORY_FEATURES * self.episode.history + estimate + privileged
 
     @property
     def action_scale(self) -> np.ndarray:
@@ -189,6 +196,8 @@ class TransportCore:
         self._distance = self._target_distance(points)
         self._features = None
         self._history.clear()
+        if self._radius_estimate is not None:
+            self._radius_estimate.clear()
         if self.episode.privileged:
             self._plant = plant_features(scenario.disturbances, self.n)
         self.finished = False
@@ -226,6 +235,10 @@ class TransportCore:
         self._history.record(
             action, commands, readout.poses, readout.velocities, readout.wheel_slip
         )
+        if self._radius_estimate is not None:
+            self._radius_estimate.record(
+                commands, readout.poses, readout.velocities, readout.wheel_slip
+            )
         self._steps += 1
         self._goals_reached += record.goal_reached
         collided = readout.contacts.count > 0
@@ -284,13 +297,16 @@ class TransportCore:
         return self._features
 
     def robot_extras(self) -> np.ndarray | None:
-        """Every robot's history, then its privileged plant, (n, :attr:`extra_width`).
+        """Every robot's history, radius estimate and privileged plant, (n, :attr:`extra_width`).
 
-        ``None`` when :attr:`extra_width` is 0 (:mod:`hqp_env.envs.history`).
+        ``None`` when :attr:`extra_width` is 0 (:mod:`hqp_env.envs.history`,
+        :mod:`hqp_env.envs.radius_estimate`).
         """
         if self.extra_width == 0:
             return None
         parts = [self._history.rows()]
+        if self._radius_estimate is not None:
+            parts.append(self._radius_estimate.features())
         if self._plant is not None:
             parts.append(self._plant)
         return np.hstack(parts)

@@ -13,8 +13,9 @@ goal                 4       the goal block
 stage                1       1 in S2, 0 in S1
 ===================  ======  ==================================================
 
-With ``history`` or ``privileged`` on, every robot has e more numbers
-(:meth:`~hqp_env.envs.core.TransportCore.robot_extras`, :mod:`hqp_env.envs.history`): the
+With ``history``, ``radius_estimate`` or ``privileged`` on, every robot has e more numbers
+(:meth:`~hqp_env.envs.core.TransportCore.robot_extras`, :mod:`hqp_env.envs.history`,
+:mod:`hqp_env.envs.radius_estimate`): the
 centralised observation ends with robot 0's e numbers, then robot 1's, ... (n e in all), and
 robot i's local observation ends with its own e.
 

@@ -78,9 +78,10 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     | 13n + 3k + 2, 3 | 2 | cos, sin of wrap(ψ_t - ψ) | - |
     | 13n + 3k + 4 | 1 | stage: 1 in S2 (carrying), 0 in S1 (forming) | - |
 
-    With ``history=H`` (and ``privileged=True``) every robot has e = 8H (+ 3) more numbers,
-    appended after the stage, robot after robot (13n + 3k + 5 + n e in all); with
-    j = 13n + 3k + 5 + e i + 8h the start of robot i's period h (h = 0: the last one):
+    With ``history=H`` (and ``radius_estimate=True``, ``privileged=True``) every robot has
+    e = 8H (+ 1) (+ 3) more numbers, appended after the stage, robot after robot
+    (13n + 3k + 5 + n e in all); with j = 13n + 3k + 5 + e i + 8h the start of robot i's
+    period h (h = 0: the last one) and q = 13n + 3k + 5 + e i + 8H:
 
     | index | size | observation | unit |
     |---|---|---|---|
@@ -88,12 +89,15 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     | j + 2, 3 | 2 | the command (v, ω) sent to it then | v_max, ω_max |
     | j + 4, 5 | 2 | its forward speed and turn rate at that period's end | v_max, ω_max |
     | j + 6, 7 | 2 | its left and right wheel slip then (rim minus ground speed) | 0.1 m/s |
-    | 13n + 3k + 5 + e i + 8H + 0..2 | 3 | privileged: (ρ_i - 1) / 0.1, τ_i / 0.1 s, κ_i | - |
+    | q | 1 | radius estimate: (ρ̂_i - 1) / 0.1, clipped to ± 5 | - |
+    | q + 1..3 (q + 0..2 without it) | 3 | privileged: (ρ_i - 1) / 0.1, τ_i / 0.1 s, κ_i | - |
 
     ρ_i is robot i's true wheel-radius ratio, τ_i its actuator lag, κ_i its traction scale;
-    periods before the first are zeros. Mounted, the pins make every robot move with the
-    team, so a wrong radius shows in the wheel slip, not in the motion
-    (:mod:`hqp_env.envs.history`).
+    periods before the first are zeros. ρ̂_i is the least-squares ratio of robot i's rim
+    speeds to its commanded ones over the episode so far, from the history's own quantities
+    (:mod:`hqp_env.envs.radius_estimate`; 1 before the robot moves). Mounted, the pins make
+    every robot move with the team, so a wrong radius shows in the wheel slip, not in the
+    motion (:mod:`hqp_env.envs.history`).
 
     d is an obstacle's signed distance, ρ the sensor range; an empty slot is (0, 0, 0). The
     target t is the goal being tracked, or with ``planner=True`` the waypoint before it
@@ -165,7 +169,8 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
       (e.g. ``{"carry_threshold": 0.1, "reform_threshold": 0.3}``), merged over the
       scenario's own and validated by it; explicit values win over the noise rule.
     - Observation keywords: ``history`` (0: past periods of action, command and achieved
-      motion per robot) and ``privileged`` (False: the true plant per robot).
+      motion per robot), ``radius_estimate`` (False: the running wheel-radius estimate per
+      robot) and ``privileged`` (False: the true plant per robot).
     - Reward keywords (:class:`~hqp_env.envs.reward.RewardWeights`): ``progress_weight``
       (1), ``heading_length`` (1 m/rad), ``formation_weight`` (1), ``pin_force_weight``
       (0.05), ``collision_penalty`` (10), ``success_bonus`` (10), ``time_penalty`` (0).
@@ -190,7 +195,8 @@ class TransportEnv(CoreAdapter, gym.Env[np.ndarray, np.ndarray]):
     - v0: initial version. ``TransportMiscalibrated-v0`` and ``TransportRandomPlant-v0``
       were added at v0 with the ``history``, ``privileged``, ``plant_ranges`` and
       ``time_penalty`` keywords; the existing ids keep their defaults (no history, no
-      time penalty), so their behaviour is unchanged.
+      time penalty), so their behaviour is unchanged. The ``radius_estimate`` keyword came
+      later within v0; it is off on every id, so no id's behaviour changed.
 
     Raises:
         ValueError: for an unknown keyword, action mode or render mode, or a bad value.

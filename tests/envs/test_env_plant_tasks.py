@@ -15,6 +15,7 @@ from hqp_env import transport_v0
 from hqp_env.common.params import ControllerParams
 from hqp_env.envs.actions import largest_speeds
 from hqp_env.envs.layouts import centralised_size, local_size
+from hqp_env.envs.radius_estimate import RadiusEstimate
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", DeprecationWarning)
@@ -42,10 +43,15 @@ def test_new_ids_pass_the_gymnasium_and_sb3_checkers(env_id):
 
 def test_parallel_env_takes_the_plant_keywords_and_passes_its_api_test():
     env = transport_v0.parallel_env(
-        scenario="random", n_robots=4, wheel_radius_ratio=list(RATIOS), history=2, privileged=True
+        scenario="random",
+        n_robots=4,
+        wheel_radius_ratio=list(RATIOS),
+        history=2,
+        radius_estimate=True,
+        privileged=True,
     )
-    assert env.observation_space("robot_0").shape == (local_size(4, 3, 8 * 2 + 3),)
-    assert env.state_space.shape == (centralised_size(4, 3, 19),)
+    assert env.observation_space("robot_0").shape == (local_size(4, 3, 8 * 2 + 1 + 3),)
+    assert env.state_space.shape == (centralised_size(4, 3, 20),)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         parallel_api_test(env, num_cycles=20)
@@ -202,7 +208,51 @@ def test_privileged_adds_the_true_plant_after_the_history():
     np.testing.assert_allclose(rows, expected, rtol=1e-6)
 
 
-@pytest.mark.parametrize(("name", "value"), [("history", -1), ("privileged", 1)])
+def test_radius_estimate_is_the_least_squares_ratio_of_rim_speed_to_command():
+    """Synthetic periods: the rim speed is ρ times the command, wheel by wheel."""
+    b = 0.5
+    estimate = RadiusEstimate(2, b)
+    np.testing.assert_array_equal(estimate.ratios(), 1.0)  # the prior before any motion
+    ratios = np.array([1.08, 0.93])
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        commands = rng.uniform([0.2, -0.5], [1.0, 0.5], (2, 2))
+        wheels = commands[:, :1] + np.outer([1, 1], [-b / 2, b / 2]) * commands[:, 1:]
+        rim = ratios[:, None] * wheels
+        ground = rim - rng.uniform(-0.05, 0.05, (2, 1))  # the slip makes up the difference
+        poses = np.column_stack((np.zeros((2, 2)), rng.uniform(-3, 3, 2)))
+        forward = ground.mean(axis=1)
+        turn = (ground[:, 1] - ground[:, 0]) / b
+        heading = poses[:, 2]
+        velocities = np.column_stack((forward * np.cos(heading), forward * np.sin(heading), turn))
+        estimate.record(commands, poses, velocities, rim - ground)
+    np.testing.assert_allclose(estimate.ratios(), ratios, rtol=2e-3)  # only the prior is off
+    np.testing.assert_allclose(estimate.features()[:, 0], (ratios - 1) / 0.1, atol=0.02)
+    estimate.clear()
+    np.testing.assert_array_equal(estimate.ratios(), 1.0)
+
+
+def test_radius_estimate_ranks_the_robots_by_their_true_radius():
+    """On the random plant, under the HQP: robot i's ρ̂ / mean ρ̂ is close to ρ_i / mean ρ."""
+    env = gym.make(RANDOM_PLANT, radius_estimate=True)
+    plain = gym.make(RANDOM_PLANT)
+    assert env.observation_space.shape[0] == plain.observation_space.shape[0] + 4
+    observation, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(observation[-4 * 25 :].reshape(4, 25)[:, 24], 0.0)
+    for _ in range(200):
+        observation, _, terminated, truncated, _ = env.step(np.zeros(8, np.float32))
+        assert not (terminated or truncated)
+    estimate = 1 + 0.1 * observation[-4 * 25 :].reshape(4, 25)[:, 24]
+    truth = plant_of(env).wheel_radius_ratio
+    np.testing.assert_allclose(estimate / estimate.mean(), truth / truth.mean(), atol=0.02)
+    assert np.argsort(estimate).tolist() == np.argsort(truth).tolist()
+    observation, _ = env.reset(seed=4)
+    np.testing.assert_array_equal(observation[-4 * 25 :].reshape(4, 25)[:, 24], 0.0)
+
+
+@pytest.mark.parametrize(
+    ("name", "value"), [("history", -1), ("privileged", 1), ("radius_estimate", "yes")]
+)
 def test_bad_observation_keywords_are_refused(name, value):
     with pytest.raises(ValueError, match=name):
         gym.make("hqp_env/Transport-v0", scenario="sim2", **{name: value})
