@@ -13,13 +13,13 @@ At steady speed the wheel turns as commanded, so s_w = ρ c_w, and
 
 .. math:: \hat\rho = \frac{\lambda + \sum_{t, w} s_w c_w}{\lambda + \sum_{t, w} c_w^2},
 
-where the prior weight λ = :data:`PRIOR_WEIGHT` [m²/s²] (about two periods at cruise) keeps
+where the prior weight λ = :data:`PRIOR_WEIGHT` [m²/s²] (two periods at 0.5 m/s) keeps
 the estimate at 1 until the robot has moved. The feature is (ρ̂ - 1) / 0.1, clipped to
 ± :data:`FEATURE_LIMIT`, the unit of the privileged ratio.
 
 Every quantity is in the history's columns (command, achieved motion, slip): the estimate is
 a function of the whole episode's history, where ``history=H`` keeps only its last H
-periods. It does not see the plant. An actuator lag makes the rim speed trail the command
+periods; it sees the plant only as the history does. An actuator lag makes the rim speed trail the command
 while the team accelerates, which biases ρ̂ low by about the same amount on every robot; the
 robots' ratios relative to each other, which is what pulls on the pins, stay close to the
 true ones.
@@ -34,7 +34,7 @@ __all__ = ["ESTIMATE_FEATURES", "FEATURE_LIMIT", "PRIOR_WEIGHT", "RadiusEstimate
 ESTIMATE_FEATURES = 1
 """Numbers per robot of the radius estimate."""
 PRIOR_WEIGHT = 1.0
-"""λ [m²/s²]: the weight of the prior ratio 1, about two periods of both wheels at 0.7 m/s."""
+"""λ [m²/s²]: the weight of the prior ratio 1, that of two periods of both wheels at 0.5 m/s."""
 FEATURE_LIMIT = 5.0
 """Bound of the feature (estimate - 1) / 0.1: an estimated ratio within [0.5, 1.5]."""
 RATIO_SCALE = 0.1
