@@ -19,10 +19,10 @@ the estimate at 1 until the robot has moved. The feature is (ρ̂ - 1) / 0.1, cl
 
 Every quantity is in the history's columns (command, achieved motion, slip): the estimate is
 a function of the whole episode's history, where ``history=H`` keeps only its last H
-periods; it sees the plant only as the history does. An actuator lag makes the rim speed trail the command
-while the team accelerates, which biases ρ̂ low by about the same amount on every robot; the
-robots' ratios relative to each other, which is what pulls on the pins, stay close to the
-true ones.
+periods; it sees the plant only as the history does. An actuator lag makes the rim speed
+trail the command while the team accelerates, which biases ρ̂ low by about the same amount
+on every robot; the robots' ratios relative to each other, which is what pulls on the pins,
+stay close to the true ones.
 """
 
 from __future__ import annotations
