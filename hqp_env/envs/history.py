@@ -34,7 +34,7 @@ import numpy as np
 
 from hqp_env.world import Disturbances
 
-__all__ = ["HISTORY_FEATURES", "PLANT_FEATURES", "RobotHistory", "plant_features"]
+__all__ = ["HISTORY_FEATURES", "PLANT_FEATURES", "RobotHistory", "forward_speeds", "plant_features"]
 
 HISTORY_FEATURES = 8
 """Numbers per robot per past period."""
@@ -58,6 +58,12 @@ def plant_features(disturbances: Disturbances, n: int) -> np.ndarray:
             plant.traction_scale,
         )
     )
+
+
+def forward_speeds(poses: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+    """ẋ cos θ + ẏ sin θ [m/s] of every robot, (n,), from poses (n, 3) and velocities (n, 3)."""
+    heading = poses[:, 2]
+    return velocities[:, 0] * np.cos(heading) + velocities[:, 1] * np.sin(heading)
 
 
 class RobotHistory:
@@ -98,12 +104,10 @@ class RobotHistory:
         if self.periods == 0:
             return
         self._table[:, 1:] = self._table[:, :-1]
-        heading = poses[:, 2]
-        forward = velocities[:, 0] * np.cos(heading) + velocities[:, 1] * np.sin(heading)
         newest = self._table[:, 0]
         newest[:, 0:2] = action
         newest[:, 2:4] = commands * self._inverse_units
-        newest[:, 4] = forward * self._inverse_units[0]
+        newest[:, 4] = forward_speeds(poses, velocities) * self._inverse_units[0]
         newest[:, 5] = velocities[:, 2] * self._inverse_units[1]
         newest[:, 6:8] = wheel_slip / SLIP_SCALE
 

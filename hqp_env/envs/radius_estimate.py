@@ -29,6 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from hqp_env.common.unicycle import wheel_matrix
+from hqp_env.envs.history import RATIO_SCALE, forward_speeds
+
 __all__ = ["ESTIMATE_FEATURES", "FEATURE_LIMIT", "PRIOR_WEIGHT", "RadiusEstimate"]
 
 ESTIMATE_FEATURES = 1
@@ -37,8 +40,6 @@ PRIOR_WEIGHT = 1.0
 """λ [m²/s²]: the weight of the prior ratio 1, that of two periods of both wheels at 0.5 m/s."""
 FEATURE_LIMIT = 5.0
 """Bound of the feature (estimate - 1) / 0.1: an estimated ratio within [0.5, 1.5]."""
-RATIO_SCALE = 0.1
-"""Unit of the estimate's deviation from 1 in the feature (that of the privileged ratio)."""
 
 
 class RadiusEstimate:
@@ -50,7 +51,8 @@ class RadiusEstimate:
     """
 
     def __init__(self, n: int, track_width: float) -> None:
-        self._half_track = 0.5 * track_width
+        # wheel_matrix at r = 1 m: the wheels' linear speeds (v ∓ ω b / 2) of a (v, ω)
+        self._to_wheels = wheel_matrix(1.0, track_width).T
         self._rim_times_command = np.zeros(n)
         self._command_squared = np.zeros(n)
 
@@ -74,12 +76,9 @@ class RadiusEstimate:
             velocities: their velocities (ẋ, ẏ, θ̇), (n, 3).
             wheel_slip: the (left, right) wheel slip [m/s] at the period's end, (n, 2).
         """
-        heading = poses[:, 2]
-        forward = velocities[:, 0] * np.cos(heading) + velocities[:, 1] * np.sin(heading)
-        turn = velocities[:, 2] * self._half_track
-        spin = commands[:, 1] * self._half_track
-        command = np.column_stack((commands[:, 0] - spin, commands[:, 0] + spin))
-        rim = np.column_stack((forward - turn, forward + turn)) + wheel_slip
+        motion = np.column_stack((forward_speeds(poses, velocities), velocities[:, 2]))
+        command = commands @ self._to_wheels
+        rim = motion @ self._to_wheels + wheel_slip
         self._rim_times_command += (rim * command).sum(axis=1)
         self._command_squared += (command * command).sum(axis=1)
 
