@@ -66,7 +66,8 @@ class ControlOutput:
         result: the HQP's result (status, per-level residuals, violations, active rows);
             ``None`` from a controller that solves no HQP (a baseline).
         fallback: True when the solver failed and the safe zero command was returned.
-        levels: the stack that was solved, highest priority first (wheel limits aside).
+        levels: the stack that was solved, highest priority first (wheel limits aside): a
+            sequence of :class:`~hqp_env.hqp.Level`.
     """
 
     commands: np.ndarray
@@ -74,7 +75,7 @@ class ControlOutput:
     formation_error: float
     result: HQPResult | None
     fallback: bool
-    levels: tuple[Level, ...] = ()
+    levels: Sequence[Level] = ()
 
 
 class TransportController(TeamController):
@@ -181,7 +182,7 @@ class TransportController(TeamController):
         tracking = Level(self._identity, reference.reshape(2 * self.n), kept.C, kept.d)
         return self._solved((*output.levels[:above], tracking), output.formation_error)
 
-    def _solved(self, levels: tuple[Level, ...], error_norm: float) -> ControlOutput:
+    def _solved(self, levels: Sequence[Level], error_norm: float) -> ControlOutput:
         """Solve ``levels`` under the wheel limits; the zero command if the solver fails."""
         result = self.solver.solve(levels, *self.wheel_limits, check=False)
         solved = result.status is HQPStatus.SOLVED

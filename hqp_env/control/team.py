@@ -34,9 +34,9 @@ from hqp_env.control.rows import NO_OWNERS, RowsStatus, level_rows, step_rows
 from hqp_env.control.stages import Stage, StageMachine
 from hqp_env.control.tasks import FormationTask, NavigationTask, wheel_limit_constraints
 from hqp_env.control.tasks.obstacles import check_team, invalid_owners, owner_indices
-from hqp_env.hqp import Level
+from hqp_env.hqp import BlockLevels, Level, LevelBlocks
 
-__all__ = ["BLOCKS", "LevelBlocks", "StepRows", "TeamController", "TeamState", "TeamTasks"]
+__all__ = ["BLOCKS", "StepRows", "TeamController", "TeamState", "TeamTasks"]
 
 Edges = Literal["complete", "minimal"] | Sequence[Sequence[int]]
 
@@ -67,11 +67,6 @@ BLOCKS = ("formation", "individual", "navigation", "team")
 """The blocks of :class:`StepRows`, in their order: two objectives (A, b), two sets (C, d)."""
 
 
-LevelBlocks = tuple[int | None, tuple[int, ...]]
-"""A level as blocks of :class:`StepRows`: its objective's index in :data:`BLOCKS` (or None)
-and its inequality sets' indices."""
-
-
 class StepRows(NamedTuple):
     """Every task's rows at one state (:meth:`TeamTasks.rows`), block after block.
 
@@ -89,38 +84,12 @@ class StepRows(NamedTuple):
     targets: np.ndarray
     bounds: tuple[int, int, int, int, int]
 
-    def levels(self, plan: Sequence[LevelBlocks]) -> tuple[Level, ...]:
+    def levels(self, plan: tuple[LevelBlocks, ...]) -> BlockLevels:
         """The levels of ``plan``: per level, its objective block (or None) and inequality blocks.
 
-        The arrays are views of the stacked rows. Sets without rows are left out; several sets
-        are stacked into one (C, d).
+        Their arrays are views of the stacked rows (:class:`~hqp_env.hqp.BlockLevels`).
         """
-        rows, targets, bounds = self.rows, self.targets, self.bounds
-        levels = []
-        for objective, inequalities in plan:
-            A = b = C = d = None
-            if objective is not None:
-                start, end = bounds[objective], bounds[objective + 1]
-                A, b = rows[start:end], targets[start:end]
-            if len(inequalities) == 1:  # one set, as in Table I: its rows as they are, if any
-                start, end = bounds[inequalities[0]], bounds[inequalities[0] + 1]
-                if end > start:
-                    C, d = rows[start:end], targets[start:end]
-            elif inequalities:
-                C, d = self._stacked_sets(inequalities)
-            levels.append(Level(A, b, C, d))
-        return tuple(levels)
-
-    def _stacked_sets(
-        self, inequalities: tuple[int, ...]
-    ) -> tuple[np.ndarray, np.ndarray] | tuple[None, None]:
-        """The rows of several inequality sets in one (C, d); (None, None) if none has rows."""
-        spans = [(self.bounds[k], self.bounds[k + 1]) for k in inequalities]
-        spans = [(start, end) for start, end in spans if end > start]
-        if not spans:
-            return None, None
-        C = np.vstack([self.rows[start:end] for start, end in spans])
-        return C, np.concatenate([self.targets[start:end] for start, end in spans])
+        return BlockLevels(self.rows, self.targets, self.bounds, plan)
 
 
 class TeamTasks:
@@ -220,9 +189,9 @@ class TeamTasks:
             array_poses, array_goal, individual.normals, owners, individual.distances,
             team.normals, team.distances, *self._model, rows, targets,
         )  # fmt: skip
-        if status == RowsStatus.INVALID_OWNER:
-            raise invalid_owners(self.n, owners)
-        if status == RowsStatus.NOT_FINITE:
+        if status != RowsStatus.BUILT:
+            if status == RowsStatus.INVALID_OWNER:
+                raise invalid_owners(self.n, owners)
             self.checked_state(poses, goal)  # raises, saying which value
         return StepRows(error_norm, rows, targets, (0, m, split, split + 3, end))
 

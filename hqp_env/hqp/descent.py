@@ -57,10 +57,12 @@ __all__ = [
     "SOLVE_QP",
     "combination",
     "copy_block",
+    "copy_row",
     "data_size",
     "descend",
     "dot",
     "frobenius_norm",
+    "load_rows",
     "objective_qp",
     "product",
     "rank",
@@ -137,6 +139,43 @@ def views(data, layout, state):
     b, start = data[start : start + a], start + a
     C, start = data[start : start + c * n].reshape((c, n)), start + c * n
     return x, basis, step, bounds, A, b, C, data[start : start + c]
+
+
+@numba.njit(cache=True)
+def load_rows(data, start, matrix, vector, order, objective_rows, G, h):
+    """Stack a problem given as rows of one system into data[start:] (the A, b, C, d of views).
+
+    The objectives' rows are ``matrix[order[:objective_rows]]`` (with ``vector``'s entries), the
+    inequalities' are G's and then ``matrix[order[objective_rows:]]``: the solver's copy of
+    a :class:`~hqp_env.hqp.blocks.BlockLevels`, in one call.
+    """
+    n = matrix.shape[1]
+    at = start
+    for k in range(objective_rows):
+        copy_row(data, at, matrix[order[k]])
+        at += n
+    for k in range(objective_rows):
+        data[at] = vector[order[k]]
+        at += 1
+    for i in range(G.shape[0]):
+        copy_row(data, at, G[i])
+        at += n
+    for k in range(objective_rows, order.shape[0]):
+        copy_row(data, at, matrix[order[k]])
+        at += n
+    for i in range(h.shape[0]):
+        data[at] = h[i]
+        at += 1
+    for k in range(objective_rows, order.shape[0]):
+        data[at] = vector[order[k]]
+        at += 1
+
+
+@numba.njit(cache=True)
+def copy_row(data, at, row):
+    """data[at : at + len(row)] = row, in a loop."""
+    for j in range(row.shape[0]):
+        data[at + j] = row[j]
 
 
 @numba.njit(cache=True)

@@ -36,6 +36,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from hqp_env.hqp import descent as kernel
+from hqp_env.hqp.blocks import BlockLevels
 from hqp_env.hqp.piqp_backend import PiqpBackend, QPSolveError
 from hqp_env.hqp.problem import Level, validated_problem
 from hqp_env.hqp.result import HQPResult, HQPStatus, SolveTrace
@@ -70,12 +71,15 @@ class _Descent:
         "layout",
         "no_iterations",
         "rows",
+        "shape",
         "state",
         "violations",
     )
 
-    def __init__(self, levels: Sequence[Level], hard_rows: int, n_x: int) -> None:
-        """The arrays for levels of the row counts of ``levels``, under ``hard_rows`` rows of G."""
+    def __init__(self, levels: Sequence[Level], shape: tuple[int | None, ...]) -> None:
+        """The arrays for ``levels``, of ``shape`` = (n_x, hard rows, each level's A and C rows)."""
+        self.shape = shape
+        n_x, hard_rows = shape[0], shape[1]
         layout: list[int] = []
         a_rows, c_rows = 0, hard_rows
         violations: list[np.ndarray] = []
@@ -113,6 +117,16 @@ class _Descent:
         """
         if problem:
             np.concatenate(problem, out=self.data[self._problem_start :])
+        self.state[:] = self._start_state
+
+    def load_rows(
+        self, levels: BlockLevels, G: np.ndarray, h: np.ndarray, stacking: _BlockStacking
+    ) -> None:
+        """Stack ``levels``'s rows in ``stacking``'s order; start again from the first level."""
+        kernel.load_rows(
+            self.data, self._problem_start, levels.rows, levels.targets, stacking.order,
+            stacking.objective_rows, G, h,
+        )  # fmt: skip
         self.state[:] = self._start_state
 
     @property
@@ -155,6 +169,7 @@ class HQPSolver:
     def __init__(self, backend: PiqpBackend | None = None) -> None:
         self.backend = backend if backend is not None else PiqpBackend()
         self._descents: dict[tuple[int | None, ...], _Descent] = {}
+        self._block_stackings: dict[tuple[object, ...], _BlockStacking] = {}
 
     def solve(
         self,
@@ -171,11 +186,17 @@ class HQPSolver:
         builds float arrays of consistent shapes and finite values itself (the controller)
         may skip the checks and the copies, which cost about a fifth of a small solve; such a
         caller must then not modify the arrays before reading the result's reports, which
-        are computed from them on first access.
+        are computed from them on first access. Such a caller may also give its levels as
+        :class:`~hqp_env.hqp.BlockLevels`: their rows are then copied into the workspace in
+        one compiled call, without building the levels (the controller's path).
         """
         if check:
+            if isinstance(levels, BlockLevels):
+                levels.check_blocks()
             checked, G, h, n_x = validated_problem(levels, G, h)
             levels = tuple(checked)
+        elif isinstance(levels, BlockLevels):
+            return self._solve_block_levels(levels, G, h)
         else:
             levels, n_x = tuple(levels), _variable_count(levels, G)
         # The flattened problem in the order of kernel.views (the A's, the b's, the C's with G
@@ -197,71 +218,79 @@ class HQPSolver:
                 shape.append(C.shape[0])
                 constraints.append(C.ravel())
                 bounds.append(d)
-        problem = matrices + targets + constraints + bounds
-        return self._solve_loaded(tuple(shape), levels, problem, G, h)
+        descent = self._taken_descent(tuple(shape), levels)
+        descent.load(matrices + targets + constraints + bounds)
+        return self._descend(descent, levels, G, h)
 
-    def _solve_loaded(
-        self,
-        key: tuple[int | None, ...],
-        levels: tuple[Level, ...],
-        problem: list[np.ndarray],
-        G: np.ndarray | None,
-        h: np.ndarray | None,
+    def _solve_block_levels(
+        self, levels: BlockLevels, G: np.ndarray | None, h: np.ndarray | None
     ) -> HQPResult:
-        """Solve in the workspace of ``key`` = (n_x, hard rows, each level's A and C rows or None).
+        """``solve(levels, G, h, check=False)`` with the rows copied block by block, compiled.
 
-        The workspace is taken out of the cache while it is in use, so that a solve started
-        meanwhile (from a backend, say) gets its own instead of overwriting it.
+        The rows' order and the workspace's shape are computed once per plan and bounds.
         """
-        descent = self._descents.pop(key, None)
-        if descent is None:
-            descent = _Descent(levels, key[1], key[0])
-        descent.load(problem)
-        try:
-            return self._descend(descent, levels, G, h)
-        finally:
-            if len(self._descents) < _MAX_CACHED_SHAPES:
-                self._descents[key] = descent
+        # Against building each Level and stacking them here, this saves about 2.6 us of a
+        # 23 us closed-form control step (n = 4, S2 with two obstacles, one process).
+        n_x = levels.rows.shape[1]
+        hard = (G, h) if G is not None else (np.zeros((0, n_x)), np.zeros(0))
+        key = (n_x, hard[0].shape[0], levels.plan, levels.bounds)
+        stacking = self._block_stackings.get(key)
+        if stacking is None:
+            stacking = _BlockStacking(levels, hard[0].shape[0])
+            if len(self._block_stackings) < _MAX_CACHED_STACKINGS:
+                self._block_stackings[key] = stacking
+        descent = self._taken_descent(stacking.shape, levels)
+        descent.load_rows(levels, *hard, stacking)
+        return self._descend(descent, levels, G, h)
+
+    def _taken_descent(self, shape: tuple[int | None, ...], levels: Sequence[Level]) -> _Descent:
+        """The workspace of ``shape`` = (n_x, hard rows, each level's A and C rows or None).
+
+        It is taken out of the cache while in use, so that a solve started meanwhile (from a
+        backend, say) gets its own instead of overwriting it; :meth:`_descend` puts it back.
+        """
+        descent = self._descents.pop(shape, None)
+        return _Descent(levels, shape) if descent is None else descent
 
     def _descend(
         self,
         descent: _Descent,
-        levels: tuple[Level, ...],
+        levels: Sequence[Level],
         G: np.ndarray | None,
         h: np.ndarray | None,
     ) -> HQPResult:
-        """Descend through the stacked levels, calling piqp where a closed-form step fails."""
-        state = descent.state
-        violations = descent.violations
-        iterations: list[int] | None = None  # the minimum-norm stage's last; None: all 0
+        """Descend through the loaded levels, calling piqp where a closed-form step fails.
+
+        Then puts the workspace back in the cache (:meth:`_taken_descent`).
+        """
         try:
-            action = descent.descend()
-            while action != kernel.DONE:
-                k = int(state[kernel.LEVEL])
-                if iterations is None:
-                    iterations = [0] * (len(levels) + 1)
-                if action == kernel.SETTLE:
-                    w, spent = self._settle_violation(descent)
-                    violations = (*violations[:k], w, *violations[k + 1 :])
-                else:
-                    spent = self._solve_objective(descent)
-                iterations[k] += spent
+            state = descent.state
+            violations = descent.violations
+            iterations: list[int] | None = None  # the minimum-norm stage's last; None: all 0
+            try:
                 action = descent.descend()
-        except (QPSolveError, np.linalg.LinAlgError) as failure:
-            k = int(state[kernel.LEVEL])
-            stage = f"level {k}" if k < len(levels) else "min-norm"
-            infeasible = isinstance(failure, QPSolveError) and failure.infeasible
-            status = HQPStatus.INFEASIBLE if infeasible else HQPStatus.FAILED
-            if isinstance(failure, np.linalg.LinAlgError):
-                failure = f"LAPACK's {failure}"
-            n_x = int(state[kernel.VARIABLES])
-            return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {failure}")
-        if iterations is None:
-            spent, minimum_norm = descent.no_iterations, 0
-        else:
-            spent, minimum_norm = tuple(iterations[:-1]), iterations[-1]
-        trace = SolveTrace(levels, violations, spent, G, h)
-        return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm, trace=trace)
+                while action != kernel.DONE:
+                    k = int(state[kernel.LEVEL])
+                    if iterations is None:
+                        iterations = [0] * (len(levels) + 1)
+                    if action == kernel.SETTLE:
+                        w, spent = self._settle_violation(descent)
+                        violations = (*violations[:k], w, *violations[k + 1 :])
+                    else:
+                        spent = self._solve_objective(descent)
+                    iterations[k] += spent
+                    action = descent.descend()
+            except (QPSolveError, np.linalg.LinAlgError) as failure:
+                return _failed(failure, int(state[kernel.LEVEL]), len(levels), descent.shape[0])
+            if iterations is None:
+                spent, minimum_norm = descent.no_iterations, 0
+            else:
+                spent, minimum_norm = tuple(iterations[:-1]), iterations[-1]
+            trace = SolveTrace(levels, violations, spent, G, h)
+            return HQPResult(descent.x, HQPStatus.SOLVED, minimum_norm, "", trace)
+        finally:
+            if len(self._descents) < _MAX_CACHED_SHAPES:
+                self._descents[descent.shape] = descent
 
     def _solve_objective(self, descent: _Descent) -> int:
         """Minimise the current level's objective by piqp under its open and the kept rows.
@@ -287,6 +316,47 @@ class HQPSolver:
 
 #: Problem shapes whose layouts a solver keeps.
 _MAX_CACHED_SHAPES = 64
+#: Plans and bounds of block levels whose row order a solver keeps (two small arrays each).
+_MAX_CACHED_STACKINGS = 1024
+
+
+class _BlockStacking:
+    """How a :class:`BlockLevels` of one plan and bounds is stacked (:func:`kernel.load_rows`).
+
+    Attributes:
+        shape: the problem's shape, the workspace's key (see :meth:`HQPSolver._taken_descent`).
+        order: the rows of every objective, level after level, then of every inequality.
+        objective_rows: how many of ``order`` are the objectives'.
+    """
+
+    __slots__ = ("objective_rows", "order", "shape")
+
+    def __init__(self, levels: BlockLevels, hard_rows: int) -> None:
+        levels.check_blocks()  # the kernel reads the rows by ``order`` without bounds checks
+        shape: list[int | None] = [levels.rows.shape[1], hard_rows]
+        objective_order: list[int] = []
+        inequality_order: list[int] = []
+        for objective, spans in levels.row_ranges():
+            shape.append(None if objective is None else objective[1] - objective[0])
+            shape.append(sum(end - start for start, end in spans) if spans else None)
+            if objective is not None:
+                objective_order += range(*objective)
+            for span in spans:
+                inequality_order += range(*span)
+        self.shape = tuple(shape)
+        self.order = np.array(objective_order + inequality_order, dtype=np.int64)
+        self.objective_rows = len(objective_order)
+
+
+def _failed(
+    failure: QPSolveError | np.linalg.LinAlgError, level: int, levels: int, n_x: int
+) -> HQPResult:
+    """The result of a solve that ``failure`` stopped at ``level`` (of ``levels``)."""
+    stage = f"level {level}" if level < levels else "min-norm"
+    infeasible = isinstance(failure, QPSolveError) and failure.infeasible
+    status = HQPStatus.INFEASIBLE if infeasible else HQPStatus.FAILED
+    reason = f"LAPACK's {failure}" if isinstance(failure, np.linalg.LinAlgError) else failure
+    return HQPResult(np.full(n_x, np.nan), status, message=f"{stage}: {reason}")
 
 
 def _variable_count(levels: Sequence[Level], G: np.ndarray | None) -> int:
