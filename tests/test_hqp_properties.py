@@ -5,10 +5,10 @@ from types import SimpleNamespace
 import numpy as np
 import piqp
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from hqp_env.hqp import HQPSolver, Level, PiqpBackend
+from hqp_env.hqp import HQPSolver, Level, PiqpBackend, piqp_backend
 
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
 sizes = st.integers(min_value=2, max_value=8)
@@ -43,6 +43,7 @@ def level_values(result, levels):
 
 @settings(max_examples=300, deadline=None)
 @given(seed=seeds, n_x=sizes, depth=depths)
+@example(seed=500232594, n_x=7, depth=2)  # a level-1 QP that only converges equilibrated
 def test_no_lower_level_changes_a_higher_optimum_and_hard_constraints_hold(seed, n_x, depth):
     rng = np.random.default_rng(seed)
     levels, G, h = random_problem(rng, n_x, depth)
@@ -249,3 +250,12 @@ def test_a_solve_started_within_a_solve_keeps_both_exact():
     assert backend.inner_results  # some solves called piqp, and nested one
     for inner, result in backend.inner_results:
         np.testing.assert_array_equal(result.x, HQPSolver().solve(inner, G, h).x)
+
+
+def test_a_qp_left_at_its_iteration_limit_is_solved_again_equilibrated(monkeypatch):
+    levels, G, h = random_problem(np.random.default_rng(500232594), 7, 2)
+    assert HQPSolver().solve(levels, G, h).success
+    monkeypatch.setattr(piqp_backend, "RETRY_PRECONDITIONER_ITER", 0)  # the same QP again
+    failed = HQPSolver().solve(levels, G, h)
+    assert not failed.success
+    assert "PIQP_MAX_ITER_REACHED" in failed.message

@@ -14,7 +14,11 @@ from typing import NamedTuple
 import numpy as np
 import piqp
 
-__all__ = ["PiqpBackend", "QPSolution", "QPSolveError"]
+__all__ = ["RETRY_PRECONDITIONER_ITER", "PiqpBackend", "QPSolution", "QPSolveError"]
+
+
+#: Ruiz equilibration passes of the second solve of a QP that stopped at its iteration limit.
+RETRY_PRECONDITIONER_ITER = 10
 
 
 class QPSolveError(RuntimeError):
@@ -48,7 +52,9 @@ class PiqpBackend:
             small and already scaled, and equilibration of a row whose slack is a few
             ``KEEP_SLACK`` (a free direction pinned by the levels above) drives piqp's
             multipliers to 1e10 and stops it converging, where the unscaled problem takes a
-            handful of iterations.
+            handful of iterations. A QP that stops at ``max_iter`` without meeting the KKT
+            conditions below is solved once more, equilibrated
+            (``RETRY_PRECONDITIONER_ITER`` passes): a rare QP converges only so.
         eps_infeasible: piqp's tolerance on primal and dual infeasibility certificates.
             piqp's default, 1e-4, declares badly scaled but feasible QPs (a row 1e-4 the size
             of the others) infeasible.
@@ -61,12 +67,13 @@ class PiqpBackend:
         max_cached_shapes: how many (variables, rows) shapes keep a set-up solver.
 
     With these defaults no solve failed on 13,000 random hierarchical problems (the generator
-    of tests/test_hqp_properties.py).
+    of tests/test_hqp_properties.py); hypothesis later found one whose level-1 QP needs the
+    equilibrated second solve (seed 500232594 of that generator, n_x = 7, two levels).
 
     Attributes:
         solve_seconds: wall time spent inside piqp's update, setup and solve calls [s],
             accumulated over the backend's life (for benchmarks; reset it freely).
-        solve_count: number of QPs solved.
+        solve_count: number of QPs solved (a second, equilibrated solve is not counted apart).
     """
 
     def __init__(
@@ -123,12 +130,35 @@ class PiqpBackend:
         else:
             solver.update(P, q)
         status = solver.solve()
+        result = solver.result
+        if status == piqp.PIQP_MAX_ITER_REACHED and not self._converged_without_gap(
+            status, result.info, q
+        ):
+            solver = self._equilibrated_solver(P, q, G, h)
+            status = solver.solve()
+            result = solver.result
         self.solve_seconds += time.perf_counter() - start
         self.solve_count += 1
-        result = solver.result
         if status != piqp.PIQP_SOLVED and not self._converged_without_gap(status, result.info, q):
             raise QPSolveError(status)
         return QPSolution(result.x.copy(), int(result.info.iter))
+
+    def _equilibrated_solver(
+        self, P: np.ndarray, q: np.ndarray, G: np.ndarray, h: np.ndarray
+    ) -> piqp.DenseSolver:
+        """A solver set up for the QP with ``RETRY_PRECONDITIONER_ITER`` Ruiz passes.
+
+        For a QP that the unscaled solve leaves at its iteration limit: on random problems a
+        few such QPs, with rows of very different scales, converge once equilibrated. Only
+        such QPs are solved again, so every QP that converged unscaled keeps its solution.
+        """
+        solver = self._new_solver()
+        solver.settings.preconditioner_iter = RETRY_PRECONDITIONER_ITER
+        if G.shape[0]:
+            solver.setup(P, q, None, None, G, None, h)
+        else:
+            solver.setup(P, q)
+        return solver
 
     def _converged_without_gap(self, status: piqp.Status, info: piqp.Info, q: np.ndarray) -> bool:
         """Whether an iteration-limited solve meets the KKT conditions all the same.
