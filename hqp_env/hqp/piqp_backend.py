@@ -118,11 +118,7 @@ class PiqpBackend:
         solver = self._solvers.get(key)
         start = time.perf_counter()
         if solver is None:
-            solver = self._new_solver()
-            if G.shape[0]:
-                solver.setup(P, q, None, None, G, None, h)
-            else:
-                solver.setup(P, q)
+            solver = self._set_up_solver(P, q, G, h)
             if len(self._solvers) < self._max_cached:
                 self._solvers[key] = solver
         elif G.shape[0]:  # positional: pybind11 resolves keywords at a cost
@@ -130,35 +126,24 @@ class PiqpBackend:
         else:
             solver.update(P, q)
         status = solver.solve()
-        result = solver.result
-        if status == piqp.PIQP_MAX_ITER_REACHED and not self._converged_without_gap(
-            status, result.info, q
-        ):
-            solver = self._equilibrated_solver(P, q, G, h)
+        solved = self._accepted(status, solver.result.info, q)
+        if not solved and status == piqp.PIQP_MAX_ITER_REACHED:
+            # On random problems a few QPs, with rows of very different scales, converge only
+            # once equilibrated. Only those are solved again: every QP that converged unscaled
+            # keeps its solution.
+            solver = self._set_up_solver(P, q, G, h, RETRY_PRECONDITIONER_ITER)
             status = solver.solve()
-            result = solver.result
+            solved = self._accepted(status, solver.result.info, q)
         self.solve_seconds += time.perf_counter() - start
         self.solve_count += 1
-        if status != piqp.PIQP_SOLVED and not self._converged_without_gap(status, result.info, q):
+        if not solved:
             raise QPSolveError(status)
+        result = solver.result
         return QPSolution(result.x.copy(), int(result.info.iter))
 
-    def _equilibrated_solver(
-        self, P: np.ndarray, q: np.ndarray, G: np.ndarray, h: np.ndarray
-    ) -> piqp.DenseSolver:
-        """A solver set up for the QP with ``RETRY_PRECONDITIONER_ITER`` Ruiz passes.
-
-        For a QP that the unscaled solve leaves at its iteration limit: on random problems a
-        few such QPs, with rows of very different scales, converge once equilibrated. Only
-        such QPs are solved again, so every QP that converged unscaled keeps its solution.
-        """
-        solver = self._new_solver()
-        solver.settings.preconditioner_iter = RETRY_PRECONDITIONER_ITER
-        if G.shape[0]:
-            solver.setup(P, q, None, None, G, None, h)
-        else:
-            solver.setup(P, q)
-        return solver
+    def _accepted(self, status: piqp.Status, info: piqp.Info, q: np.ndarray) -> bool:
+        """Whether piqp solved the QP, or left it at its iteration limit converged all the same."""
+        return status == piqp.PIQP_SOLVED or self._converged_without_gap(status, info, q)
 
     def _converged_without_gap(self, status: piqp.Status, info: piqp.Info, q: np.ndarray) -> bool:
         """Whether an iteration-limited solve meets the KKT conditions all the same.
@@ -178,8 +163,25 @@ class PiqpBackend:
             and info.mu <= self.kkt_complementarity_tol
         )
 
-    def _new_solver(self) -> piqp.DenseSolver:
+    def _set_up_solver(
+        self,
+        P: np.ndarray,
+        q: np.ndarray,
+        G: np.ndarray,
+        h: np.ndarray,
+        preconditioner_iter: int | None = None,
+    ) -> piqp.DenseSolver:
+        """A new dense solver with this backend's settings, set up for the QP.
+
+        ``preconditioner_iter`` replaces the backend's Ruiz passes (for the second solve).
+        """
         solver = piqp.DenseSolver()
         for name, value in self._settings.items():
             setattr(solver.settings, name, value)
+        if preconditioner_iter is not None:
+            solver.settings.preconditioner_iter = preconditioner_iter
+        if G.shape[0]:
+            solver.setup(P, q, None, None, G, None, h)
+        else:
+            solver.setup(P, q)
         return solver
